@@ -1,0 +1,21 @@
+"""Rigid eccentric rotors with skew-mounted automatic ball balancers."""
+
+__version__ = "0.1.0"
+
+from ._case import Balancer as Balancer
+from ._case import Case as Case
+from ._case import Operation as Operation
+from ._case import Rotor as Rotor
+from ._case import Support as Support
+from ._case import TorsionalDampingFrame as TorsionalDampingFrame
+from ._case import load_case as load_case
+from ._errors import CaseError as CaseError
+from ._units import to_si as to_si
+from ._units import ureg as ureg
+from .examples import reference_case as reference_case
+from .model import PaperCheck as PaperCheck
+from .model import SymbolicModel as SymbolicModel
+from .model import characteristic_distance as characteristic_distance
+from .model import derive as derive
+from .model import model_to_json as model_to_json
+from .model import verify_paper as verify_paper

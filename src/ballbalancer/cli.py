@@ -1,0 +1,296 @@
+"""Command-line interface: ``ballbalancer COMMAND CASE [OPTIONS]``.
+
+Each command is a thin wrapper: it loads the case with :func:`_load_case_or_exit` (which turns
+every :class:`~ballbalancer.CaseError` into ``error: ...`` on stderr and exit code 2), calls the
+library, and renders the result. To add a command, define a function decorated with
+``@app.command()`` that takes ``case: CaseArgument`` and ``overrides: SetOption``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import fields
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from . import __version__
+from ._case import Case
+from ._errors import CaseError
+from ._sections import FRAMES, SECTIONS
+from ._units import DIMENSIONS
+from .examples import reference_case
+from .model import (
+    PaperCheck,
+    SymbolicModel,
+    derive,
+    model_to_json,
+    model_to_latex,
+    model_to_text,
+    verify_paper,
+)
+from .model._export import ROUTES
+
+__all__ = ["EXIT_INVALID", "app", "main"]
+
+#: Exit code for an invalid or unreadable case (the same code click uses for usage errors).
+EXIT_INVALID = 2
+
+app = typer.Typer(
+    name="ballbalancer",
+    help="Dynamics of rotors with skew-mounted automatic ball balancers.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_show_locals=False,
+)
+
+CaseArgument = Annotated[
+    Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="SECTION.KEY=VALUE",
+        help="Override a case parameter, e.g. --set balancer.tilt='2 deg'. Repeatable.",
+        show_default=False,
+    ),
+]
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        typer.echo(f"ballbalancer {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_show_version, is_eager=True, help="Show the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Dynamics of rotors with skew-mounted automatic ball balancers."""
+    # A callback makes typer keep "check" as a subcommand even while it is the only command.
+
+
+def main() -> None:
+    """Run the command-line interface (the ``ballbalancer`` console script)."""
+    app(prog_name="ballbalancer")
+
+
+# --- shared helpers ----------------------------------------------------------------------
+
+
+def _fail(message: str) -> NoReturn:
+    # Plain echo rather than rich: messages must not be re-wrapped or styled on stderr.
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=EXIT_INVALID)
+
+
+def _parse_set_options(items: Sequence[str]) -> dict[str, str]:
+    """Turn ``["section.key=value", ...]`` into ``{"section.key": "value"}`` (later wins)."""
+    overrides: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            _fail(f"--set {item!r}: expected SECTION.KEY=VALUE, e.g. --set balancer.tilt='2 deg'")
+        overrides[key.strip()] = value.strip()
+    return overrides
+
+
+def _load_case_or_exit(
+    path: Path | str, overrides: Sequence[str] | Mapping[str, str] | None = None
+) -> Case:
+    """Load and validate a case, or report the problem and exit with code 2.
+
+    Parameters
+    ----------
+    path : Path or str
+        TOML case file.
+    overrides : sequence of str or mapping, optional
+        ``--set`` values as given (``"section.key=value"``) or an already parsed mapping.
+
+    Returns
+    -------
+    Case
+        The validated case with the overrides applied.
+
+    Raises
+    ------
+    typer.Exit
+        With code 2 after printing ``error: <message>`` to stderr, if the file cannot be
+        read or the case is invalid.
+    """
+    if overrides is None:
+        parsed: Mapping[str, str] = {}
+    elif isinstance(overrides, Mapping):
+        parsed = overrides
+    else:
+        parsed = _parse_set_options(overrides)
+    try:
+        case = Case.from_toml(path)
+        return case.with_overrides(parsed) if parsed else case
+    except CaseError as exc:
+        _fail(str(exc))
+    except FileNotFoundError:
+        _fail(f"case file not found: {path}")
+    except OSError as exc:
+        _fail(f"cannot read case file {path}: {exc.strerror or exc}")
+
+
+def _format(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    return str(value)
+
+
+def _parameter_table(case: Case) -> Table:
+    table = Table(title="Case parameters (SI)")
+    table.add_column("section")
+    table.add_column("key")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for name, cls in SECTIONS.items():
+        section = getattr(case, name)
+        for f in fields(cls):
+            dimension = f.metadata.get("dimension")
+            unit = DIMENSIONS[dimension].label if dimension else ""
+            table.add_row(name, f.name, _format(getattr(section, f.name)), unit)
+    return table
+
+
+def _derived_table(case: Case) -> Table:
+    omega_c = case.critical_speed
+    table = Table(title="Derived")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    table.add_row("total mass M = m + n m_b", _format(case.total_mass), "kg")
+    table.add_row("critical speed sqrt(k/M)", _format(omega_c), "rad/s")
+    table.add_row("critical speed sqrt(k/M)", _format(omega_c * 60.0 / (2.0 * math.pi)), "rpm")
+    table.add_row("speed ratio omega / sqrt(k/M)", _format(case.operation.speed / omega_c), "")
+    return table
+
+
+# --- commands ----------------------------------------------------------------------------
+
+
+@app.command()
+def check(case: CaseArgument, overrides: SetOption = None) -> None:
+    """Validate a case file and print its parameters in SI units."""
+    loaded = _load_case_or_exit(case, overrides)
+    console = Console()
+    console.print(_parameter_table(loaded))
+    console.print(_derived_table(loaded))
+
+
+RouteOption = Annotated[
+    str, typer.Option("--route", help="lagrange (Appendix 13a-f) or newton-euler (Eqs. 8-27).")
+]
+FrameOption = Annotated[
+    str,
+    typer.Option(
+        "--frame",
+        help="Torsional damping frame: rotating (paper, c_T on the tilt rates) or stationary.",
+    ),
+]
+
+
+def _derive_or_exit(n_balls: int, route: str, frame: str) -> SymbolicModel:
+    if n_balls < 1:
+        _fail(f"--balls {n_balls}: must be a whole number >= 1")
+    if route not in ROUTES:
+        _fail(f"--route {route!r}: must be one of {', '.join(ROUTES)}")
+    if frame not in FRAMES:
+        _fail(f"--frame {frame!r}: must be one of {', '.join(FRAMES)}")
+    return derive(n_balls, route=route, torsional_damping_frame=frame)  # type: ignore[arg-type]
+
+
+@app.command("derive")
+def derive_command(
+    balls: Annotated[int, typer.Option("--balls", help="Number of balls n >= 1.")] = 2,
+    route: RouteOption = "lagrange",
+    output_format: Annotated[
+        str, typer.Option("--format", help="text, latex or json (a stable contract).")
+    ] = "text",
+    frame: FrameOption = "rotating",
+    equations_of_motion: Annotated[
+        bool, typer.Option("--equations-of-motion", help="text: also print M(q) and f(q, q').")
+    ] = False,
+) -> None:
+    """Derive the 5+n equilibrium equations and the equations of motion M(q) q'' = f."""
+    if output_format not in ("text", "latex", "json"):
+        _fail(f"--format {output_format!r}: must be one of text, latex, json")
+    model = _derive_or_exit(balls, route, frame)
+    if output_format == "json":
+        typer.echo(json.dumps(model_to_json(model), indent=1))
+    elif output_format == "latex":
+        typer.echo(model_to_latex(model))
+    else:
+        typer.echo(model_to_text(model, equations_of_motion=equations_of_motion))
+
+
+def _paper_table(report: PaperCheck) -> Table:
+    table = Table(title=f"The paper's equations, proved exactly (n = {report.n_balls})")
+    table.add_column("check")
+    table.add_column("statement")
+    table.add_column("result")
+    for c in report.checks:
+        if c.passed:
+            verdict = "[green]holds[/]" if c.expected else "[yellow]misprint confirmed[/]"
+        else:
+            verdict = "[red]FAILED[/]"
+        table.add_row(escape(c.name), escape(c.statement), verdict)
+    return table
+
+
+@app.command()
+def demo(
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Also write equations.json/.tex here.")
+    ] = None,
+) -> None:
+    """Run the built-in reference case: parameters, derived equations, the paper checked."""
+    case = reference_case()
+    console = Console()
+    console.rule("ballbalancer demo: the reference case")
+    console.print(_parameter_table(case))
+    console.print(_derived_table(case))
+    frame = case.support.torsional_damping_frame
+    start = time.perf_counter()
+    model = derive(case.n_balls, torsional_damping_frame=frame)
+    newton = derive(case.n_balls, route="newton-euler", torsional_damping_frame=frame)
+    seconds = time.perf_counter() - start
+    console.print(
+        f"Derived both routes for n = {case.n_balls} in {seconds:.2f} s "
+        f"(torsional damping frame: {frame}): coordinates "
+        f"q = ({', '.join(model.symbols.names)}), M(q) {model.mass_matrix.shape[0]}x"
+        f"{model.mass_matrix.shape[1]}, {len(model.equilibrium.equations)} equilibrium "
+        f"equations; Newton-Euler and Euler-Lagrange give the same M and f "
+        f"({newton.route} route checked in the tests at random states)."
+    )
+    report = verify_paper(case.n_balls)
+    console.print(_paper_table(report))
+    verdict = "all hold" if report.passed else "SOME FAILED"
+    console.print(
+        f"{len(report.checks)} exact identities, {verdict}, in {report.seconds:.2f} s. "
+        "Errata: docs/errata.md."
+    )
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "equations.json").write_text(json.dumps(model_to_json(model), indent=1))
+        (out / "equations.tex").write_text(model_to_latex(model) + "\n")
+        console.print(f"wrote {out / 'equations.json'} and {out / 'equations.tex'}")
+    if not report.passed:
+        raise typer.Exit(code=1)

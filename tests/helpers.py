@@ -1,0 +1,61 @@
+"""Numeric forms of the symbolic models and random physical states, shared by the tests."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import sympy as sp
+
+from ballbalancer.model import PARAMETER_NAMES, derive
+
+SEED = 20261213
+
+
+@cache
+def numeric_model(n_balls: int, route: str = "lagrange", frame: str = "rotating"):
+    """``(M, f, E)`` as numpy functions: ``M(q, u, params, omega_d)``, ``f(...)``, ``E(q, p)``."""
+    model = derive(n_balls, route=route, torsional_damping_frame=frame)
+    s = model.symbols
+    args = (s.q, s.u, s.params, s.omega_d)
+    mass = sp.lambdify(args, model.mass_matrix, cse=True)
+    forcing_matrix = sp.lambdify(args, model.forcing, cse=True)
+    equilibrium = sp.lambdify((s.q, s.params), list(model.equilibrium.equations), cse=True)
+
+    def forcing(q, u, params, omega_d):
+        return np.asarray(forcing_matrix(q, u, params, omega_d), dtype=float).ravel()
+
+    return mass, forcing, equilibrium
+
+
+def random_parameters(rng: np.random.Generator, *, offsets: bool = True) -> np.ndarray:
+    """Physically plausible random parameters in the order of PARAMETER_NAMES."""
+    values = {
+        "m": rng.uniform(0.5, 3.0),
+        "eps": rng.uniform(1e-4, 2e-3),
+        "psi": rng.uniform(-np.pi, np.pi),
+        "m_b": rng.uniform(5e-3, 5e-2),
+        "R": rng.uniform(0.02, 0.1),
+        "k": rng.uniform(1e3, 1e5),
+        "c": rng.uniform(0.0, 50.0),
+        "k_T": rng.uniform(1e2, 1e4),
+        "c_T": rng.uniform(0.0, 2.0),
+        "c_b": rng.uniform(0.0, 0.05),
+        "J_T": rng.uniform(1e-3, 5e-3),
+        "J_p": rng.uniform(1e-3, 5e-3),
+        "theta": rng.uniform(-0.3, 0.3),
+        "omega": rng.uniform(50.0, 500.0),
+        "e_z": rng.uniform(-0.02, 0.02) if offsets else 0.0,
+        "e_x": rng.uniform(-0.01, 0.01) if offsets else 0.0,
+        "e_y": rng.uniform(-0.01, 0.01) if offsets else 0.0,
+    }
+    return np.array([values[name] for name in PARAMETER_NAMES])
+
+
+def random_state(rng: np.random.Generator, n_balls: int) -> tuple[np.ndarray, np.ndarray]:
+    """A generic (q, q̇): millimetre whirl, tenths-of-a-radian tilts, any ball angles."""
+    q = np.concatenate(
+        [rng.normal(0, 1e-3, 3), rng.normal(0, 0.2, 2), rng.uniform(0, 2 * np.pi, n_balls)]
+    )
+    u = np.concatenate([rng.normal(0, 0.1, 3), rng.normal(0, 5.0, 2), rng.normal(0, 50, n_balls)])
+    return q, u

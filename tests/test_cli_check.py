@@ -1,0 +1,127 @@
+"""Tests for ``ballbalancer check``: output, overrides, and clean errors with exit code 2."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from _invalid_corpus import EXAMPLES_REFERENCE, INVALID_DIR, Expectation, invalid_case_params
+from ballbalancer import Case
+from ballbalancer.cli import EXIT_INVALID, _load_case_or_exit, app
+
+runner = CliRunner()
+
+
+def test_check_reference_prints_parameters_and_derived_values() -> None:
+    result = runner.invoke(app, ["check", str(EXAMPLES_REFERENCE)])
+    assert result.exit_code == 0, result.output
+    out = result.stdout
+    for text in ("rotor", "inertia_polar", "torsional_damping_frame", "rotating", "N m s/rad"):
+        assert text in out
+    assert "297.0442629" in out  # speed in rad/s
+    assert "1.02" in out  # total mass
+    assert "99.0147543" in out  # sqrt(k/M) in rad/s
+    assert "945.5212551" in out  # ... and in rpm
+    assert "rpm" in out
+    assert result.stderr == ""
+
+
+def test_check_with_overrides() -> None:
+    result = runner.invoke(
+        app,
+        [
+            "check",
+            str(EXAMPLES_REFERENCE),
+            "--set",
+            "balancer.balls=3",
+            "--set",
+            "operation.speed=3000 rpm",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    assert "1.03" in result.stdout  # M = 1 + 3 * 0.01
+    assert "314.1592654" in result.stdout
+
+
+@pytest.mark.parametrize("expect", invalid_case_params())
+def test_check_invalid_case_exits_2(expect: Expectation) -> None:
+    result = runner.invoke(app, ["check", str(expect.path)])
+    assert result.exit_code == EXIT_INVALID == 2
+    assert result.stderr.startswith("error: ")
+    assert expect.substring in result.stderr
+    assert "Traceback" not in result.output
+    assert result.stdout == ""
+
+
+@pytest.mark.parametrize(
+    ("args", "text"),
+    [
+        (["--set", "balancer.tilt=95 deg"], "[balancer] tilt = '95 deg': must be strictly between"),
+        (["--set", "balancer.tilt"], "expected SECTION.KEY=VALUE"),
+        (["--set", "=3"], "expected SECTION.KEY=VALUE"),
+        (["--set", "rotor.masss=2"], "did you mean 'mass'"),
+        (["--set", "tilt=1 deg"], "section.key"),
+    ],
+)
+def test_check_bad_overrides_exit_2(args: list[str], text: str) -> None:
+    result = runner.invoke(app, ["check", str(EXAMPLES_REFERENCE), *args])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: ") and text in result.stderr
+    assert "Traceback" not in result.output
+
+
+def test_check_missing_file(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["check", str(tmp_path / "absent.toml")])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: case file not found")
+
+
+def test_check_directory(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["check", str(tmp_path)])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: cannot read case file")
+
+
+def test_load_case_or_exit() -> None:
+    case = _load_case_or_exit(EXAMPLES_REFERENCE, ["balancer.tilt=2 deg"])
+    assert isinstance(case, Case)
+    assert case.balancer.tilt == pytest.approx(0.03490658503988659)
+    assert _load_case_or_exit(str(EXAMPLES_REFERENCE), {"balancer.balls": "4"}).n_balls == 4
+    with pytest.raises(typer.Exit) as info:
+        _load_case_or_exit(INVALID_DIR / "zero_mass.toml", None)
+    assert info.value.exit_code == 2
+
+
+def test_version() -> None:
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    assert result.stdout.startswith("ballbalancer ")
+
+
+def _run_module(*args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "PYTHONWARNINGS": "error"}
+    return subprocess.run(
+        [sys.executable, "-m", "ballbalancer", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=False,
+    )
+
+
+def test_python_m_ballbalancer_check() -> None:
+    ok = _run_module("check", str(EXAMPLES_REFERENCE))
+    assert ok.returncode == 0, ok.stderr
+    assert "critical speed" in ok.stdout
+    bad = _run_module("check", str(INVALID_DIR / "speed_hz.toml"))
+    assert bad.returncode == 2
+    assert bad.stderr.startswith("error: [operation] speed = '50 Hz'")
+    assert "ambiguous" in bad.stderr
+    assert "Traceback" not in bad.stderr
