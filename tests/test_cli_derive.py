@@ -21,8 +21,9 @@ def _contract_names(n_balls: int) -> dict[str, sp.Symbol]:
 @pytest.mark.parametrize("route", ["lagrange", "newton-euler"])
 @pytest.mark.parametrize("n_balls", [1, 3])
 def test_json_contract(n_balls: int, route: str) -> None:
-    result = runner.invoke(app, ["derive", "--balls", str(n_balls), "--route", route,
-                                 "--format", "json"])  # fmt: skip
+    result = runner.invoke(
+        app, ["derive", "--balls", str(n_balls), "--route", route, "--format", "json"]
+    )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     size = 5 + n_balls
@@ -35,8 +36,9 @@ def test_json_contract(n_balls: int, route: str) -> None:
     names = _contract_names(n_balls)
     allowed = set(names.values())
     model = derive(n_balls, route=route)
-    for text, expected in zip(data["equilibrium_equations"], model.equilibrium.equations,
-                              strict=True):  # fmt: skip
+    for text, expected in zip(
+        data["equilibrium_equations"], model.equilibrium.equations, strict=True
+    ):
         parsed = sp.sympify(text, locals=names)
         assert parsed.free_symbols <= allowed
         assert sp.expand(parsed - expected) == 0

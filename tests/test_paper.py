@@ -79,5 +79,7 @@ def test_central_inertia_terms() -> None:
         assert sp.Poly(eq, eps).degree() == 2
         # those terms are exactly the printed ones
         printed = (paper.eq_18(s), paper.eq_24(s))[j - 3]
-        assert identical(sp.Poly(eq, eps).coeff_monomial(eps**2),
-                         sp.Poly(sp.expand(printed), eps).coeff_monomial(eps**2))  # fmt: skip
+        assert identical(
+            sp.Poly(eq, eps).coeff_monomial(eps**2),
+            sp.Poly(sp.expand(printed), eps).coeff_monomial(eps**2),
+        )

@@ -10,8 +10,15 @@ from ._case import Support as Support
 from ._case import TorsionalDampingFrame as TorsionalDampingFrame
 from ._case import load_case as load_case
 from ._errors import CaseError as CaseError
+from ._status import RESULTS as RESULTS
 from ._units import to_si as to_si
 from ._units import ureg as ureg
+from .analysis import Equilibrium as Equilibrium
+from .analysis import EquilibriumSet as EquilibriumSet
+from .analysis import SearchOptions as SearchOptions
+from .analysis import find_equilibria as find_equilibria
+from .compiled import CompiledModel as CompiledModel
+from .compiled import compile_model as compile_model
 from .examples import reference_case as reference_case
 from .model import PaperCheck as PaperCheck
 from .model import SymbolicModel as SymbolicModel

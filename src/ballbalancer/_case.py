@@ -14,8 +14,11 @@ from dataclasses import dataclass, fields
 from os import PathLike
 from typing import Any
 
+import numpy as np
+
 from ._case_io import apply_overrides, case_from_dict, dict_to_toml, read_toml
 from ._errors import CaseError
+from ._names import PARAMETER_NAMES
 from ._sections import (
     FRAMES,
     SECTIONS,
@@ -45,8 +48,7 @@ _SYMBOLS: dict[str, tuple[str, str]] = {
     for f in fields(cls)
     if "symbol" in f.metadata
 }
-_SYMBOL_ORDER = tuple("m eps psi m_b R k c k_T c_T c_b J_T J_p theta omega e_z e_x e_y".split())
-assert set(_SYMBOL_ORDER) == set(_SYMBOLS)
+assert set(PARAMETER_NAMES) == set(_SYMBOLS)
 
 
 @dataclass(frozen=True)
@@ -183,10 +185,15 @@ class Case:
             of the track centre). The ball count is :attr:`n_balls`.
         """
         out: dict[str, float] = {}
-        for symbol in _SYMBOL_ORDER:
+        for symbol in PARAMETER_NAMES:
             section, key = _SYMBOLS[symbol]
             out[symbol] = getattr(getattr(self, section), key)
         return out
+
+    def parameter_vector(self) -> np.ndarray:
+        """The parameters as a float64 array in ``PARAMETER_NAMES`` order (kernel input)."""
+        values = self.parameter_values()
+        return np.array([values[name] for name in PARAMETER_NAMES], dtype=np.float64)
 
     @property
     def n_balls(self) -> int:

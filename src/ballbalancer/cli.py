@@ -26,6 +26,7 @@ from ._case import Case
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
 from ._units import DIMENSIONS
+from .analysis import EquilibriumSet, find_equilibria
 from .examples import reference_case
 from .model import (
     PaperCheck,
@@ -90,6 +91,12 @@ def main() -> None:
 
 
 # --- shared helpers ----------------------------------------------------------------------
+
+
+def _wide_console() -> Console:
+    # Piped output has no terminal width: rich would fold wide tables at 80 columns.
+    console = Console()
+    return console if console.is_terminal else Console(width=150)
 
 
 def _fail(message: str) -> NoReturn:
@@ -293,4 +300,60 @@ def demo(
         (out / "equations.tex").write_text(model_to_latex(model) + "\n")
         console.print(f"wrote {out / 'equations.json'} and {out / 'equations.tex'}")
     if not report.passed:
+        raise typer.Exit(code=1)
+
+
+def _equilibria_table(found: EquilibriumSet) -> Table:
+    case = found.case
+    table = Table(
+        title=f"Equilibria (n = {case.n_balls}, ω = {case.operation.speed:.6g} rad/s = "
+        f"{case.operation.speed / case.critical_speed:.3g} ω_c, torsional damping frame: "
+        f"{case.support.torsional_damping_frame})"
+    )
+    for name, justify in [
+        ("#", "right"), ("stability", "left"), ("max Re λ [1/s]", "right"),
+        ("whirl [µm]", "right"), ("tilt [mrad]", "right"), ("β [deg]", "left"),
+        ("max |d_i| [m]", "right"), ("residual", "right"), ("flags", "left"),
+        ("starts", "right"),
+    ]:  # fmt: skip
+        table.add_column(escape(name), justify=justify)  # type: ignore[arg-type]
+    colours = {"stable": "green", "unstable": "red", "marginal": "yellow"}
+    for k, e in enumerate(found.equilibria, 1):
+        flags = [f for f, on in (("balanced", e.balanced), ("degenerate", e.degenerate)) if on]
+        if e.family_size > 1:
+            flags.append(f"continuum ({e.family_size} points)")
+        label = e.stability.label
+        table.add_row(
+            str(k),
+            f"[{colours[label]}]{label}[/]",
+            f"{e.stability.max_real:.4g}",
+            f"{e.whirl_radius * 1e6:.4g}",
+            f"{e.tilt * 1e3:.4g}",
+            ", ".join(f"{math.degrees(b):.2f}" for b in e.beta),
+            f"{max(abs(float(d)) for d in e.d):.1e}",
+            f"{e.residual:.1e}",
+            ", ".join(flags),
+            str(e.basin_starts),
+        )
+    return table
+
+
+@app.command()
+def equilibria(
+    case: CaseArgument,
+    overrides: SetOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+) -> None:
+    """Find every equilibrium of a case and its stability."""
+    loaded = _load_case_or_exit(case, overrides)
+    found = find_equilibria(loaded)
+    if as_json:
+        typer.echo(json.dumps(found.to_dict(), indent=1))
+    else:
+        console = _wide_console()
+        console.print(_equilibria_table(found))
+        console.print(
+            f"status: {found.status.name} — {found.message} ({found.wall_time * 1e3:.1f} ms)"
+        )
+    if not found.status.success:
         raise typer.Exit(code=1)

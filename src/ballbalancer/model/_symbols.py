@@ -15,27 +15,7 @@ import sympy as sp
 
 __all__ = ["PARAMETER_NAMES", "Symbols", "symbols_for"]
 
-PARAMETER_NAMES: tuple[str, ...] = (
-    "m",
-    "eps",
-    "psi",
-    "m_b",
-    "R",
-    "k",
-    "c",
-    "k_T",
-    "c_T",
-    "c_b",
-    "J_T",
-    "J_p",
-    "theta",
-    "omega",
-    "e_z",
-    "e_x",
-    "e_y",
-)
-
-ROTOR_COORDINATE_NAMES: tuple[str, ...] = ("x_c", "y_c", "z_c", "gamma1", "gamma2")
+from .._names import PARAMETER_NAMES, coordinate_names
 
 
 def _real(name: str) -> sp.Symbol:
@@ -77,7 +57,7 @@ def symbols_for(n_balls: int) -> Symbols:
     """Symbols of the model with ``n_balls`` balls (``n_balls >= 1``)."""
     if not isinstance(n_balls, int) or isinstance(n_balls, bool) or n_balls < 1:
         raise ValueError(f"n_balls = {n_balls!r}: must be a whole number >= 1")
-    names = ROTOR_COORDINATE_NAMES + tuple(f"beta{i}" for i in range(1, n_balls + 1))
+    names = coordinate_names(n_balls)
     return Symbols(
         n_balls=n_balls,
         q=tuple(_real(s) for s in names),

@@ -1,0 +1,136 @@
+"""Benchmark: compiled model and equilibrium search vs the usual researcher's path.
+
+Baseline, measured in the same run on the same cases: sympy ``lambdify`` (numpy, CSE) of the
+same symbolic model, ``numpy.linalg.solve`` for q̈, and ``scipy.optimize.root`` (hybrid
+Powell, finite-difference Jacobian) from random starts for the equilibria.
+
+Run:  python benchmarks/bench_equilibria.py [--quick]
+Prints a table of rates and ratios (ours / baseline) and the goals of issue 3.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.optimize
+import sympy as sp
+
+from ballbalancer import find_equilibria, reference_case
+from ballbalancer.analysis._equilibria import _canonical, _cluster
+from ballbalancer.analysis._scales import scales_of
+from ballbalancer.compiled import compile_model
+from ballbalancer.model import derive
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _best(func, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        func()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def baseline_functions(n_balls: int):
+    model = derive(n_balls)
+    s = model.symbols
+    args = (s.q, s.u, s.params, s.omega_d)
+    mass = sp.lambdify(args, model.mass_matrix, modules="numpy", cse=True)
+    forcing = sp.lambdify(args, model.forcing, modules="numpy", cse=True)
+    residual = sp.lambdify((s.q, s.params), list(model.equilibrium.equations), cse=True)
+
+    def rhs(y, params):
+        size = len(y) // 2
+        q, u = y[:size], y[size:]
+        acc = np.linalg.solve(mass(q, u, params, 0.0), np.ravel(forcing(q, u, params, 0.0)))
+        return np.concatenate([u, acc])
+
+    return rhs, residual
+
+
+def baseline_equilibria(case, residual, starts: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    params = case.parameter_vector()
+    scales = scales_of(case)
+    roots = []
+    for _ in range(starts):
+        x0 = np.zeros(5 + case.n_balls)
+        x0[5:] = rng.uniform(0, 2 * math.pi, case.n_balls)
+        sol = scipy.optimize.root(lambda x: np.asarray(residual(x, params)) / scales.residual,
+                                  x0, method="hybr", options={"xtol": 1e-12})  # fmt: skip
+        if sol.success and np.max(np.abs(sol.fun)) < 1e-9 and np.all(np.abs(sol.x[3:5]) < 1.5):
+            roots.append(sol.x)
+    return _cluster(_canonical(np.array(roots)), scales) if roots else []
+
+
+def cli_seconds(cache_dir: str) -> float:
+    env = dict(os.environ, BALLBALANCER_CACHE_DIR=cache_dir)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "ballbalancer", "equilibria",
+                    str(ROOT / "examples" / "reference.toml")], check=True, env=env,
+                   stdout=subprocess.DEVNULL)  # fmt: skip
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions")
+    options = parser.parse_args()
+    case = reference_case()
+    params = case.parameter_vector()
+    n = case.n_balls
+    rhs_base, residual_base = baseline_functions(n)
+    model = compile_model(n)
+    rng = np.random.default_rng(1)
+    y = np.concatenate([rng.normal(0, 1e-4, 5), [0.5, 2.0], rng.normal(0, 0.1, 7)])
+    np.testing.assert_allclose(model.rhs(y, params), rhs_base(y, params), rtol=1e-9, atol=1e-9)
+
+    calls = 2000 if options.quick else 20000
+    t_base = _best(lambda: [rhs_base(y, params) for _ in range(calls)], 3) / calls
+    t_py = _best(lambda: [model.rhs(y, params) for _ in range(calls)], 3) / calls
+    loop = 2_000_000
+    model.module.rhs_repeat(y, params, 0.0, 10)
+    t_loop = _best(lambda: model.module.rhs_repeat(y, params, 0.0, loop), 3) / loop
+
+    starts = 100 if options.quick else 300
+    t0 = time.perf_counter()
+    base_roots = baseline_equilibria(case, residual_base, starts)
+    t_eq_base = time.perf_counter() - t0
+    found = find_equilibria(case)
+    t_eq = _best(lambda: find_equilibria(case), 3 if options.quick else 10)
+
+    with tempfile.TemporaryDirectory() as cache:
+        cold = cli_seconds(cache)
+        warm = min(cli_seconds(cache) for _ in range(3))
+
+    rows = [
+        ("rhs evaluations / s, baseline (lambdify + linalg.solve)", 1 / t_base, ""),
+        ("rhs evaluations / s, ours, compiled loop (one core)", 1 / t_loop,
+         f"{t_base / t_loop:.0f}x baseline; goal >= 2e6/s and >= 100x"),
+        ("rhs evaluations / s, ours, one Python call each", 1 / t_py,
+         f"{t_base / t_py:.0f}x baseline"),
+        (f"all equilibria, baseline ({starts} hybr starts), s", t_eq_base,
+         f"found {len(base_roots)}"),
+        ("all equilibria, ours (warm), s", t_eq,
+         f"found {len(found)}; {t_eq_base / t_eq:.0f}x baseline; goal <= 0.020 s and >= 100x"),
+        ("CLI `ballbalancer equilibria` cold (imports + codegen + compile), s", cold,
+         "goal <= 4 s"),
+        ("CLI `ballbalancer equilibria` warm, s", warm, "goal <= 1.5 s"),
+    ]  # fmt: skip
+    print(f"reference case, n = {n}, machine: {os.cpu_count()} cores, {sys.version.split()[0]}")
+    for label, value, note in rows:
+        print(f"{label:<70} {value:>12.4g}  {note}")
+
+
+if __name__ == "__main__":
+    main()

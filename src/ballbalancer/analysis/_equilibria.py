@@ -1,0 +1,222 @@
+r"""Every equilibrium of a case, with its stability: :func:`find_equilibria`.
+
+The steady states solve the 5+n equations E(q) = 0 (Appendix 13a–f).  The search uses
+their structure:
+
+1. **Ball angles live on an n-torus, labels are interchangeable.**  Starts form a lattice
+   on the torus reduced by ball permutations (``β_1 ≤ … ≤ β_n``: ``C(G+n−1, n)`` points for
+   G per angle instead of ``Gⁿ``), deterministic, with G as large as ``max_starts`` allows.
+2. **The rotor follows the balls almost linearly.**  From each start the five rotor
+   coordinates are first solved with the balls held (three Newton steps on the 5×5 block),
+   then the whole system by damped Newton with the exact Jacobian (compiled kernels,
+   backtracking on the scaled residual).
+3. **De-duplication modulo 2π and ball permutations**: β wrapped to [0, 2π) and sorted.
+4. **Degeneracy**: the singular-value ratio of the scaled Jacobian marks folds, capacity
+   limits (both balls together at m ε = n m_b R) and continua (θ = 0, n ≥ 3: the balanced
+   states form an (n−2)-dimensional family, reported once with ``family_size``).
+5. **Stability**: eigenvalues of the 2(5+n) linearised equations of motion (Eqs. of
+   ``model``: ``A = [[0, I], [−M⁻¹ ∂E/∂q, M⁻¹ G]]``), see :mod:`._stability`.
+
+Completeness is checked in the tests against a brute-force multi-start hybrid-Powell
+search on random cases (none missed).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from functools import lru_cache
+
+import numpy as np
+
+from .._case import Case
+from .._status import RESULTS
+from ..compiled import CompiledModel, compile_model
+from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
+from ._scales import Scales, scales_of
+from ._stability import classify
+
+__all__ = ["find_equilibria", "lattice_starts"]
+
+# The lattice is shifted off the symmetric angles (0, π/2, …) where Jacobians of the
+# planar limit are exactly singular; the golden-ratio fraction avoids any resonance.
+_LATTICE_SHIFT = 0.5 * (math.sqrt(5.0) - 1.0)
+_SAME_POINT = 1e-7  # scaled distance under which two roots are one
+
+
+@lru_cache(maxsize=32)
+def _lattice(n_balls: int, max_starts: int) -> np.ndarray:
+    starts = lattice_starts(n_balls, max_starts)
+    starts.setflags(write=False)
+    return starts
+
+
+def lattice_starts(n_balls: int, max_starts: int) -> np.ndarray:
+    """Starting states: rotor at rest, balls on a permutation-reduced torus lattice."""
+    per_angle = 2
+    while math.comb(per_angle + n_balls, n_balls) <= max_starts:
+        per_angle += 1
+    angles = 2.0 * math.pi * (np.arange(per_angle) + _LATTICE_SHIFT) / per_angle
+    combos = np.array(list(itertools.combinations_with_replacement(range(per_angle), n_balls)))
+    starts = np.zeros((len(combos), 5 + n_balls))
+    starts[:, 5:] = angles[combos]
+    return starts
+
+
+def _canonical(states: np.ndarray) -> np.ndarray:
+    out = states.copy()
+    betas = np.mod(out[:, 5:], 2.0 * math.pi)
+    betas[betas > 2.0 * math.pi - 1e-10] = 0.0
+    out[:, 5:] = np.sort(betas, axis=1)
+    return out
+
+
+def _distances(states: np.ndarray, point: np.ndarray, scales: Scales) -> np.ndarray:
+    """Scaled max-norm distance of each row of ``states`` to ``point`` (β modulo 2π)."""
+    rotor = np.abs(states[:, :5] - point[:5]) / scales.variable[:5]
+    turn = np.abs(states[:, 5:] - point[5:])
+    angles = np.minimum(turn, 2.0 * math.pi - turn)
+    return np.maximum(rotor.max(axis=1), angles.max(axis=1, initial=0.0))
+
+
+def _cluster(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]:
+    """Distinct points of ``states`` (canonical), with how many rows fell on each."""
+    remaining = states
+    clusters = []
+    while len(remaining):
+        near = _distances(remaining, remaining[0], scales) <= _SAME_POINT
+        clusters.append((remaining[0], int(near.sum())))
+        remaining = remaining[~near]
+    return clusters
+
+
+def _describe(
+    q: np.ndarray,
+    basin: int,
+    model: CompiledModel,
+    params: np.ndarray,
+    case: Case,
+    scales: Scales,
+    options: SearchOptions,
+) -> Equilibrium:
+    stability = classify(np.linalg.eigvals(model.equilibrium_state_matrix(q, params)))
+    residual = float(np.max(np.abs(model.residual(q, params)) / scales.residual))
+    jac = model.jacobian(q, params) / scales.residual[:, None] * scales.variable[None, :]
+    singular = np.linalg.svd(jac, compute_uv=False)
+    whirl = float(math.hypot(q[0], q[1]))
+    reference = case.rotor.eccentricity if case.rotor.eccentricity > 0 else scales.length
+    return Equilibrium(
+        coordinates=q,
+        stability=stability,
+        whirl_radius=whirl,
+        tilt=float(math.acos(min(1.0, math.cos(q[3]) * math.cos(q[4])))),
+        d=model.characteristic_distance(q, params),
+        residual=residual,
+        degenerate=bool(singular[-1] <= options.degenerate_tolerance * singular[0]),
+        balanced=whirl <= options.balanced_tolerance * reference,
+        basin_starts=basin,
+    )
+
+
+def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibrium]:
+    """Degenerate roots with one rotor state are points of one continuum: keep one."""
+    kept: list[Equilibrium] = []
+    for eq in sorted(found, key=lambda e: -e.basin_starts):
+        if eq.degenerate:
+            for k, other in enumerate(kept):
+                same_rotor = (
+                    np.abs(eq.coordinates[:5] - other.coordinates[:5]) / scales.variable[:5]
+                )
+                if other.degenerate and same_rotor.max() <= 1e-6:
+                    kept[k] = Equilibrium(
+                        **{**other.__dict__, "family_size": other.family_size + 1,
+                           "basin_starts": other.basin_starts + eq.basin_starts}
+                    )  # fmt: skip
+                    break
+            else:
+                kept.append(eq)
+        else:
+            kept.append(eq)
+    return kept
+
+
+_ORDER = {"stable": 0, "marginal": 1, "unstable": 2}
+
+
+def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> EquilibriumSet:
+    """Find every equilibrium of ``case`` and its stability.
+
+    Parameters
+    ----------
+    case
+        The rotor, supports, balancer and speed (torsional damping frame from the case).
+    options
+        Search settings, :class:`SearchOptions` (defaults suit any n).
+
+    Returns
+    -------
+    EquilibriumSet
+        Distinct equilibria, stable first; ``status``/``message`` say how the search went.
+
+    Examples
+    --------
+    >>> from ballbalancer import reference_case
+    >>> found = find_equilibria(reference_case())
+    >>> found.status.name, len(found.stable)
+    ('successful', 1)
+    >>> bool(found.stable[0].balanced), float(found.stable[0].residual) < 1e-10
+    (True, True)
+    """
+    options = options or SearchOptions()
+    started = time.perf_counter()
+    model = compile_model(case.n_balls, case.support.torsional_damping_frame)
+    params = case.parameter_vector()
+    scales = scales_of(case)
+    starts = _lattice(case.n_balls, options.max_starts)
+    count = len(starts)
+    states = np.empty_like(starts)
+    codes = np.empty(count, dtype=np.int64)
+    iterations = np.empty(count, dtype=np.int64)
+    residuals = np.empty(count)
+    pivots = np.empty(count)
+    model.module.newton_starts(
+        starts, params, scales.residual, scales.variable, options.tolerance,
+        options.max_iterations, options.max_step, states, codes, iterations, residuals, pivots,
+    )  # fmt: skip
+    converged = codes == 0
+    inside = np.all(np.abs(states[:, 3:5]) <= options.max_tilt, axis=1)
+    roots = _canonical(states[converged & inside])
+    found = [
+        _describe(q, basin, model, params, case, scales, options)
+        for q, basin in _cluster(roots, scales)
+    ]
+    found = _merge_families(found, scales)
+    found.sort(key=lambda e: (_ORDER[e.stability.label], e.whirl_radius, tuple(e.beta)))
+    n_converged = int(converged.sum())
+    n_outside = int((converged & ~inside).sum())
+    n_failed = count - n_converged
+    if not found:
+        status = RESULTS.no_equilibrium
+        message = f"none of {count} starts converged to an equilibrium inside the domain"
+    else:
+        status = RESULTS.successful
+        n_stable = sum(e.stability.label == "stable" for e in found)
+        message = (
+            f"{len(found)} equilibria ({n_stable} stable) from {count} starts; "
+            f"{n_failed} starts did not converge, {n_outside} converged outside |γ| ≤ "
+            f"{options.max_tilt:.3g} rad"
+        )
+    return EquilibriumSet(
+        case=case,
+        options=options,
+        equilibria=tuple(found),
+        status=status,
+        message=message,
+        n_starts=count,
+        n_converged=n_converged,
+        n_outside_domain=n_outside,
+        n_failed=n_failed,
+        iterations=int(iterations.sum()),
+        wall_time=time.perf_counter() - started,
+    )

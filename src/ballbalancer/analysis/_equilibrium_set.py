@@ -1,0 +1,223 @@
+"""Results of :func:`find_equilibria`: frozen, with status, counters, JSON and xarray forms."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._case import Case
+from .._names import ROTOR_COORDINATE_NAMES, coordinate_names
+from .._status import RESULTS
+from ._stability import Stability
+
+__all__ = ["Equilibrium", "EquilibriumSet", "SearchOptions"]
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """Settings of the equilibrium search (rarely changed; all have documented defaults).
+
+    Attributes
+    ----------
+    max_starts
+        Upper bound on the number of lattice starts on the ball-angle torus (after the
+        reduction by ball permutations).
+    tolerance
+        Newton stops when every scaled residual ``|E_j| / scale_j`` is below this.
+    max_iterations, max_step
+        Newton iteration cap; largest scaled step (radians for angles, ``L`` for lengths).
+    max_tilt
+        Roots with ``|γ1|`` or ``|γ2|`` above this (rad) are outside the model's domain
+        (the rotor would be turned over) and are dropped and counted.
+    balanced_tolerance
+        ``balanced`` when the whirl radius is below this fraction of ε.
+    degenerate_tolerance
+        ``degenerate`` when the scaled Jacobian's singular-value ratio is below this.
+    """
+
+    max_starts: int = 800
+    tolerance: float = 1e-13
+    max_iterations: int = 60
+    max_step: float = 0.5
+    max_tilt: float = math.pi / 2
+    balanced_tolerance: float = 5e-2
+    degenerate_tolerance: float = 1e-9
+
+    def __post_init__(self) -> None:
+        checks = {
+            "max_starts": self.max_starts >= 1,
+            "tolerance": 0 < self.tolerance < 1e-6,
+            "max_iterations": self.max_iterations >= 1,
+            "max_step": self.max_step > 0,
+            "max_tilt": 0 < self.max_tilt <= math.pi,
+            "balanced_tolerance": self.balanced_tolerance > 0,
+            "degenerate_tolerance": 0 < self.degenerate_tolerance < 1,
+        }
+        for name, ok in checks.items():
+            if not ok:
+                raise ValueError(f"SearchOptions.{name} = {getattr(self, name)!r} is out of range")
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """One steady state: coordinates, its stability and its derived quantities.
+
+    ``coordinates`` are ``(x_c, y_c, z_c, γ1, γ2, β_1..β_n)`` with β wrapped to [0, 2π) and
+    sorted (ball labels are interchangeable).  ``residual`` is the largest scaled equation
+    residual.  ``degenerate``: the Jacobian of the equations is singular here (a fold, a
+    capacity limit, or a continuum of equilibria — ``family_size`` > 1 counts distinct
+    points of one found with the same rotor state).
+    """
+
+    coordinates: np.ndarray
+    stability: Stability
+    whirl_radius: float
+    tilt: float
+    d: np.ndarray
+    residual: float
+    degenerate: bool
+    balanced: bool
+    basin_starts: int
+    family_size: int = 1
+
+    @property
+    def beta(self) -> np.ndarray:
+        return self.coordinates[5:]
+
+    def coordinate(self, name: str) -> float:
+        return float(self.coordinates[ROTOR_COORDINATE_NAMES.index(name)])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON contract of ``ballbalancer equilibria --json`` for one equilibrium."""
+        out: dict[str, Any] = {name: self.coordinate(name) for name in ROTOR_COORDINATE_NAMES}
+        out |= {
+            "beta": [float(b) for b in self.beta],
+            "stability": self.stability.label,
+            "max_real_eigenvalue": self.stability.max_real,
+            "n_unstable": self.stability.n_unstable,
+            "eigenvalues": [[float(v.real), float(v.imag)] for v in self.stability.eigenvalues],
+            "whirl_radius": self.whirl_radius,
+            "tilt": self.tilt,
+            "d": [float(v) for v in self.d],
+            "residual": self.residual,
+            "degenerate": self.degenerate,
+            "balanced": self.balanced,
+            "family_size": self.family_size,
+            "basin_starts": self.basin_starts,
+        }
+        return out
+
+
+@dataclass(frozen=True)
+class EquilibriumSet:
+    """All equilibria of a case found by :func:`find_equilibria`, stable ones first.
+
+    Attributes
+    ----------
+    case, options
+        What was solved, and how.
+    equilibria
+        Distinct equilibria (modulo 2π and ball permutations), sorted: stable first, then by
+        whirl radius.
+    status, message
+        :class:`RESULTS` member and a sentence on the outcome.
+    n_starts, n_converged, n_outside_domain, n_failed, iterations, wall_time
+        Counters of the search (Newton iterations summed over all starts; seconds).
+    """
+
+    case: Case
+    options: SearchOptions
+    equilibria: tuple[Equilibrium, ...]
+    status: RESULTS
+    message: str
+    n_starts: int
+    n_converged: int
+    n_outside_domain: int
+    n_failed: int
+    iterations: int
+    wall_time: float
+
+    def __len__(self) -> int:
+        return len(self.equilibria)
+
+    def __iter__(self):  # noqa: ANN204 - iterator of Equilibrium
+        return iter(self.equilibria)
+
+    @property
+    def stable(self) -> tuple[Equilibrium, ...]:
+        return tuple(e for e in self.equilibria if e.stability.label == "stable")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON contract of ``ballbalancer equilibria --json``."""
+        return {
+            "case": self.case.to_dict(),
+            "torsional_damping_frame": self.case.support.torsional_damping_frame,
+            "equilibria": [e.to_dict() for e in self.equilibria],
+            "status": self.status.name,
+            "message": self.message,
+            "counters": {
+                "starts": self.n_starts,
+                "converged": self.n_converged,
+                "outside_domain": self.n_outside_domain,
+                "failed": self.n_failed,
+                "newton_iterations": self.iterations,
+                "wall_time_s": self.wall_time,
+            },
+        }
+
+    def to_xarray(self):  # noqa: ANN201 - xarray.Dataset (imported lazily)
+        """An ``xarray.Dataset`` with dims ``equilibrium``, ``coordinate``, ``ball``, ``mode``."""
+        import xarray as xr
+
+        n = self.case.n_balls
+        count = len(self.equilibria)
+        modes = 2 * (5 + n)
+        eig = np.full((count, modes), np.nan + 0j)
+        for k, e in enumerate(self.equilibria):
+            eig[k, : len(e.stability.eigenvalues)] = e.stability.eigenvalues
+
+        def column(attr: str) -> np.ndarray:
+            return np.array([getattr(e, attr) for e in self.equilibria])
+
+        coords = np.array([e.coordinates for e in self.equilibria]).reshape(count, 5 + n)
+        data = {
+            "state": (("equilibrium", "coordinate"), coords),
+            "d": (
+                ("equilibrium", "ball"),
+                np.array([e.d for e in self.equilibria]).reshape(count, n),
+            ),
+            "eigenvalues": (("equilibrium", "mode"), eig),
+            "whirl_radius": ("equilibrium", column("whirl_radius")),
+            "tilt": ("equilibrium", column("tilt")),
+            "residual": ("equilibrium", column("residual")),
+            "degenerate": ("equilibrium", column("degenerate").astype(bool)),
+            "balanced": ("equilibrium", column("balanced").astype(bool)),
+            "stability": ("equilibrium", np.array([e.stability.label for e in self.equilibria])),
+            "max_real_eigenvalue": (
+                "equilibrium",
+                np.array([e.stability.max_real for e in self.equilibria]),
+            ),
+        }
+        attrs: dict[str, Any] = {
+            f"{section}.{key}": value
+            for section, values in self.case.to_dict().items()
+            for key, value in values.items()
+        }
+        attrs |= {
+            "status": self.status.name,
+            "message": self.message,
+            "units": "SI; angles in rad; whirl_radius, d in m; eigenvalues in 1/s",
+        }
+        return xr.Dataset(
+            data,
+            coords={
+                "equilibrium": np.arange(count),
+                "coordinate": list(coordinate_names(n)),
+                "ball": np.arange(1, n + 1),
+                "mode": np.arange(modes),
+            },
+            attrs=attrs,
+        )

@@ -1,0 +1,250 @@
+"""Algorithms compiled inside every generated model module (never imported on its own).
+
+:mod:`._codegen` appends the text below the marker to the generated kernels, so these
+functions call that module's ``mass_forcing``, ``equilibrium`` … directly and numba caches
+kernels and drivers together.  Status codes of :func:`newton_starts` are those of
+``NEWTON_STATUS`` in :mod:`._model`.
+"""
+
+from typing import TYPE_CHECKING
+
+import numba
+import numpy as np
+
+from ._linalg import cholesky_solve, lu_solve
+
+if TYPE_CHECKING:
+    from ._kernel_stubs import (
+        N_BALLS,
+        SIZE,
+        characteristic_terms,
+        equilibrium,
+        linearization,
+        mass,
+        mass_forcing,
+        rate_matrix,
+    )
+
+# --- drivers: core ---
+
+
+def workspace():
+    """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor (all C-contiguous;
+    views of one block would be typed non-contiguous by numba and run 1.5x slower)."""
+    return (np.empty(SIZE), np.empty(SIZE), np.empty(SIZE), np.empty((SIZE, SIZE)),
+            np.empty(SIZE), np.empty((SIZE, SIZE)))  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def accelerations(q, u, p, omega_d, out, mass_matrix, forcing, factor):
+    """q̈ = M(q)⁻¹ f(q, u) into ``out``; False if M is not positive definite."""
+    mass_forcing(q, u, p, omega_d, mass_matrix, forcing)
+    return cholesky_solve(mass_matrix, forcing, out, factor)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def rhs(y, p, omega_d, dy, scratch):
+    """First-order form: y = (q, u), dy/dt = (u, M⁻¹ f); ``scratch`` from :func:`workspace`."""
+    q, u, acc, mass_matrix, forcing, factor = scratch
+    for i in range(SIZE):
+        q[i] = y[i]
+        u[i] = y[SIZE + i]
+    ok = accelerations(q, u, p, omega_d, acc, mass_matrix, forcing, factor)
+    for i in range(SIZE):
+        dy[i] = u[i]
+        dy[SIZE + i] = acc[i]
+    return ok
+
+
+@numba.njit(cache=True, nogil=True)
+def _new_workspace():
+    return (np.empty(SIZE), np.empty(SIZE), np.empty(SIZE), np.empty((SIZE, SIZE)),
+            np.empty(SIZE), np.empty((SIZE, SIZE)))  # fmt: skip
+
+
+@numba.njit(cache=True, nogil=True)
+def rhs_batch(states, p, omega_d, out):
+    """``rhs`` for each row of ``states``; returns how many rows failed (M not SPD)."""
+    scratch = _new_workspace()
+    failed = 0
+    for k in range(states.shape[0]):
+        if not rhs(states[k], p, omega_d, out[k], scratch):
+            failed += 1
+    return failed
+
+
+@numba.njit(cache=True, nogil=True)
+def rhs_repeat(y, p, omega_d, count):
+    """``rhs`` ``count`` times at a moving state (the compiled-loop throughput benchmark)."""
+    scratch = _new_workspace()
+    dy = np.empty(2 * SIZE)
+    state = y.copy()
+    checksum = 0.0
+    for k in range(count):
+        state[0] = y[0] * (1.0 + 1e-12 * k)
+        rhs(state, p, omega_d, dy, scratch)
+        checksum += dy[2 * SIZE - 1]
+    return checksum
+
+
+@numba.njit(cache=True, nogil=True)
+def _scaled_norm(values, scale):
+    total = 0.0
+    for j in range(values.shape[0]):
+        total += (values[j] / scale[j]) ** 2
+    return np.sqrt(total)
+
+
+@numba.njit(cache=True, nogil=True)
+def _scaled_max(values, scale):
+    largest = 0.0
+    for j in range(values.shape[0]):
+        largest = max(largest, abs(values[j] / scale[j]))
+    return largest
+
+
+@numba.njit(cache=True, nogil=True)
+def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
+    """Damped Newton with the exact Jacobian from ``x`` (updated in place).
+
+    First the rotor coordinates are solved with the balls held (they follow the balls
+    almost linearly), then the full 5+n system with backtracking on the scaled residual;
+    an accepted trial point's Jacobian is reused for the next step.
+    Returns (status, iterations, scaled max residual, smallest/largest LU pivot).
+    """
+    size = x.shape[0]
+    values = np.empty(size)
+    jac = np.empty((size, size))
+    trial_values = np.empty(size)
+    trial_jac = np.empty((size, size))
+    step = np.empty(size)
+    trial = np.empty(size)
+    work = np.empty((size, size))
+    rotor_jac = np.empty((5, 5))
+    rotor_rhs = np.empty(5)
+    rotor_step = np.empty(5)
+    rotor_work = np.empty((5, 5))
+    for _ in range(2):
+        equilibrium(x, p, values, jac)
+        for i in range(5):
+            rotor_rhs[i] = -values[i]
+            for j in range(5):
+                rotor_jac[i, j] = jac[i, j]
+        if lu_solve(rotor_jac, rotor_rhs, rotor_step, rotor_work) == 0.0:
+            break
+        for i in range(5):
+            x[i] += rotor_step[i]
+    equilibrium(x, p, values, jac)
+    pivots = 1.0
+    for iteration in range(max_iter):
+        if _scaled_max(values, residual_scale) <= tol:
+            return 0, iteration, _scaled_max(values, residual_scale), pivots
+        for j in range(size):
+            step[j] = -values[j]
+        pivots = lu_solve(jac, step, step, work)
+        if pivots == 0.0:
+            return 2, iteration, _scaled_max(values, residual_scale), pivots
+        longest = _scaled_max(step, variable_scale)
+        if longest > max_step:
+            for j in range(size):
+                step[j] *= max_step / longest
+        current = _scaled_norm(values, residual_scale)
+        alpha = 1.0
+        accepted = False
+        for _ in range(30):
+            for j in range(size):
+                trial[j] = x[j] + alpha * step[j]
+            equilibrium(trial, p, trial_values, trial_jac)
+            if _scaled_norm(trial_values, residual_scale) < (1.0 - 1e-4 * alpha) * current:
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            return 3, iteration, _scaled_max(values, residual_scale), pivots
+        x[:] = trial
+        values[:] = trial_values
+        jac[:, :] = trial_jac
+    return 1, max_iter, _scaled_max(values, residual_scale), pivots
+
+
+@numba.njit(cache=True, nogil=True)
+def newton_starts(starts, p, residual_scale, variable_scale, tol, max_iter, max_step,
+                  states, status, iterations, residuals, pivots):  # fmt: skip
+    """:func:`newton_solve` from every row of ``starts``; results in the output arrays."""
+    for k in range(starts.shape[0]):
+        x = starts[k].copy()
+        code, count, res, piv = newton_solve(
+            x, p, residual_scale, variable_scale, tol, max_iter, max_step
+        )
+        states[k] = x
+        status[k] = code
+        iterations[k] = count
+        residuals[k] = res
+        pivots[k] = piv
+
+
+@numba.njit(cache=True, nogil=True)
+def _solve_columns(mass_matrix, columns, out, work):
+    column = np.empty(SIZE)
+    solved = np.empty(SIZE)
+    for j in range(columns.shape[1]):
+        for i in range(SIZE):
+            column[i] = columns[i, j]
+        if not cholesky_solve(mass_matrix, column, solved, work):
+            return False
+        for i in range(SIZE):
+            out[i, j] = solved[i]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def equilibrium_state_matrix(q, p, out):
+    """A = [[0, I], [−M⁻¹ ∂E/∂q, M⁻¹ G]] of the first-order system at an equilibrium q."""
+    mass_matrix = np.empty((SIZE, SIZE))
+    values = np.empty(SIZE)
+    jac = np.empty((SIZE, SIZE))
+    rates = np.empty((SIZE, SIZE))
+    work = np.empty((SIZE, SIZE))
+    mass(q, p, mass_matrix)
+    equilibrium(q, p, values, jac)
+    rate_matrix(q, p, rates)
+    out[...] = 0.0
+    for i in range(SIZE):
+        out[i, SIZE + i] = 1.0
+    ok = _solve_columns(mass_matrix, -jac, out[SIZE:, :SIZE], work)
+    return ok and _solve_columns(mass_matrix, rates, out[SIZE:, SIZE:], work)
+
+
+@numba.njit(cache=True, nogil=True)
+def characteristic(q, p, out):
+    """Eq. (32): d_i for each ball (NaN where the perpendicular to the spin axis is undefined)."""
+    numerator = np.empty(N_BALLS)
+    norm_sq = np.empty(N_BALLS)
+    characteristic_terms(q, p, numerator, norm_sq)
+    for i in range(N_BALLS):
+        out[i] = numerator[i] / np.sqrt(norm_sq[i]) if norm_sq[i] > 0.0 else np.nan
+
+
+# --- drivers: linear ---
+
+
+@numba.njit(cache=True, nogil=True)
+def state_matrix(y, p, omega_d, out):
+    """∂(dy/dt)/∂y at any state y = (q, u): [[0, I], [M⁻¹ ∂(f − M q̈)/∂q, M⁻¹ ∂f/∂u]]."""
+    q = y[:SIZE].copy()
+    u = y[SIZE:].copy()
+    acc = np.empty(SIZE)
+    if not accelerations(q, u, p, omega_d, acc, np.empty((SIZE, SIZE)), np.empty(SIZE),
+                         np.empty((SIZE, SIZE))):  # fmt: skip
+        return False
+    mass_matrix = np.empty((SIZE, SIZE))
+    jq = np.empty((SIZE, SIZE))
+    ju = np.empty((SIZE, SIZE))
+    work = np.empty((SIZE, SIZE))
+    mass(q, p, mass_matrix)
+    linearization(q, u, acc, p, omega_d, jq, ju)
+    out[...] = 0.0
+    for i in range(SIZE):
+        out[i, SIZE + i] = 1.0
+    ok = _solve_columns(mass_matrix, jq, out[SIZE:, :SIZE], work)
+    return ok and _solve_columns(mass_matrix, ju, out[SIZE:, SIZE:], work)

@@ -1,0 +1,92 @@
+"""Small dense solves inside compiled kernels.
+
+The systems are (5+n)×(5+n), n a handful of balls.  numba's ``np.linalg.solve`` goes through
+LAPACK with a per-call overhead larger than the solve itself and adds ~4 s of compile time,
+so the two factorisations the kernels need are written here: Cholesky for the symmetric
+positive-definite mass matrix (measured 2.1× faster per right-hand side than LAPACK from
+numba), LU with partial pivoting for the (unsymmetric) equilibrium Jacobian.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["cholesky_solve", "lu_solve"]
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
+    """Solve ``matrix @ out = rhs`` for symmetric positive-definite ``matrix``.
+
+    ``work`` is an n×n scratch array (its lower triangle receives the Cholesky factor).
+    Returns False, leaving ``out`` undefined, if ``matrix`` is not positive definite.
+    """
+    n = matrix.shape[0]
+    for j in range(n):
+        s = matrix[j, j]
+        for k in range(j):
+            s -= work[j, k] * work[j, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        work[j, j] = d
+        for i in range(j + 1, n):
+            s = matrix[i, j]
+            for k in range(j):
+                s -= work[i, k] * work[j, k]
+            work[i, j] = s / d
+    for i in range(n):
+        s = rhs[i]
+        for k in range(i):
+            s -= work[i, k] * out[k]
+        out[i] = s / work[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= work[k, i] * out[k]
+        out[i] = s / work[i, i]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> float:
+    """Solve ``matrix @ out = rhs`` by LU with partial pivoting (``matrix`` is not modified).
+
+    Returns the ratio of the smallest to the largest pivot magnitude (0.0 if a pivot is
+    exactly zero, when ``out`` is undefined) — a cheap singularity indicator.
+    """
+    n = matrix.shape[0]
+    for i in range(n):
+        out[i] = rhs[i]
+        for j in range(n):
+            work[i, j] = matrix[i, j]
+    smallest = np.inf
+    largest = 0.0
+    for k in range(n):
+        pivot = k
+        best = abs(work[k, k])
+        for i in range(k + 1, n):
+            if abs(work[i, k]) > best:
+                best = abs(work[i, k])
+                pivot = i
+        if best == 0.0:
+            return 0.0
+        smallest = min(smallest, best)
+        largest = max(largest, best)
+        if pivot != k:
+            for j in range(n):
+                work[k, j], work[pivot, j] = work[pivot, j], work[k, j]
+            out[k], out[pivot] = out[pivot], out[k]
+        for i in range(k + 1, n):
+            factor = work[i, k] / work[k, k]
+            work[i, k] = factor
+            for j in range(k + 1, n):
+                work[i, j] -= factor * work[k, j]
+            out[i] -= factor * out[k]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for j in range(i + 1, n):
+            s -= work[i, j] * out[j]
+        out[i] = s / work[i, i]
+    return smallest / largest

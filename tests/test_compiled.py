@@ -1,0 +1,139 @@
+"""Compiled kernels against the symbolic model, and linearisations against finite differences."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from ballbalancer import reference_case
+from ballbalancer.compiled import compile_model
+from ballbalancer.compiled._model import _source_hash, kernel_cache_dir
+from ballbalancer.model import PARAMETER_NAMES, characteristic_distance, derive
+from helpers import SEED, numeric_model, random_parameters, random_state
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(SEED)
+
+
+@pytest.mark.parametrize(
+    ("n_balls", "frame"), [(1, "rotating"), (2, "rotating"), (3, "rotating"), (2, "stationary")]
+)
+def test_kernels_equal_symbolic_model(n_balls: int, frame: str, rng) -> None:
+    """Symbolic (sympy lambdify) vs compiled (CSE + numba): M, f, E, ∂E/∂q, d_i, q̈."""
+    compiled = compile_model(n_balls, frame)
+    mass, forcing, equilibrium = numeric_model(n_balls, "lagrange", frame)
+    model = derive(n_balls, torsional_damping_frame=frame)
+    s = model.symbols
+    jacobian = sp.lambdify(
+        (s.q, s.params), sp.Matrix(model.equilibrium.equations).jacobian(sp.Matrix(s.q)), cse=True
+    )
+    for _ in range(10):
+        params = random_parameters(rng)
+        q, u = random_state(rng, n_balls)
+        omega_d = rng.normal(0, 50)
+        m_ref = mass(q, u, params, omega_d)
+        f_ref = forcing(q, u, params, omega_d)
+        np.testing.assert_allclose(compiled.mass_matrix(q, params), m_ref, rtol=1e-12, atol=1e-16)
+        np.testing.assert_allclose(
+            compiled.forcing(q, u, params, omega_d),
+            f_ref,
+            rtol=1e-10,
+            atol=1e-12 * np.abs(f_ref).max(),
+        )
+        e_ref = np.asarray(equilibrium(q, params), dtype=float)
+        np.testing.assert_allclose(
+            compiled.residual(q, params), e_ref, rtol=1e-10, atol=1e-12 * np.abs(e_ref).max()
+        )
+        j_ref = jacobian(q, params)
+        np.testing.assert_allclose(
+            compiled.jacobian(q, params), j_ref, rtol=1e-10, atol=1e-12 * np.abs(j_ref).max()
+        )
+        values = dict(zip(PARAMETER_NAMES, params, strict=True))
+        np.testing.assert_allclose(
+            compiled.characteristic_distance(q, params),
+            characteristic_distance(q[:5], q[5:], values),
+            atol=1e-16,
+        )
+        y = np.concatenate([q, u])
+        dy = compiled.rhs(y, params, omega_d)
+        np.testing.assert_array_equal(dy[: len(q)], u)
+        np.testing.assert_allclose(
+            dy[len(q) :], np.linalg.solve(m_ref, f_ref), rtol=1e-9, atol=1e-10 * np.abs(dy).max()
+        )
+
+
+def _central_difference(func, x: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    columns = []
+    for j, h in enumerate(steps):
+        e = np.zeros_like(x)
+        e[j] = h
+        columns.append((func(x + e) - func(x - e)) / (2 * h))
+    return np.array(columns).T
+
+
+def test_equilibrium_jacobian_matches_finite_differences(rng) -> None:
+    compiled = compile_model(2)
+    params = random_parameters(rng)
+    q, _ = random_state(rng, 2)
+    steps = np.array([1e-7] * 3 + [1e-6] * 4)
+    fd = _central_difference(lambda x: compiled.residual(x, params), q, steps)
+    exact = compiled.jacobian(q, params)
+    np.testing.assert_allclose(exact, fd, rtol=1e-6, atol=1e-7 * np.abs(exact).max())
+
+
+@pytest.mark.parametrize("frame", ["rotating", "stationary"])
+def test_linearisation_matches_finite_differences_of_the_equations_of_motion(frame, rng) -> None:
+    """At an equilibrium (u = 0) and at a generic moving state, vs FD of the nonlinear rhs."""
+    compiled = compile_model(2, frame)
+    case = reference_case().with_overrides({"support.torsional_damping_frame": frame})
+    params = case.parameter_vector()
+    from ballbalancer.analysis import find_equilibria
+
+    equilibrium = find_equilibria(case).equilibria[0].coordinates
+    y_eq = np.concatenate([equilibrium, np.zeros(7)])
+    steps = np.array([1e-8] * 3 + [1e-6] * 4 + [1e-5] * 3 + [1e-4] * 4)
+    fd = _central_difference(lambda y: compiled.rhs(y, params), y_eq, steps)
+    a_eq = compiled.equilibrium_state_matrix(equilibrium, params)
+    np.testing.assert_allclose(a_eq, fd, rtol=1e-5, atol=1e-6 * np.abs(a_eq).max())
+    np.testing.assert_allclose(
+        compiled.state_matrix(y_eq, params), a_eq, rtol=1e-10, atol=1e-12 * np.abs(a_eq).max()
+    )
+    q, u = random_state(rng, 2)
+    y = np.concatenate([q, u])
+    fd = _central_difference(lambda v: compiled.rhs(v, params, 3.0), y, steps)
+    a = compiled.state_matrix(y, params, 3.0)
+    np.testing.assert_allclose(a, fd, rtol=1e-5, atol=1e-6 * np.abs(a).max())
+
+
+def test_ball_relabelling_permutes_the_equations(rng) -> None:
+    compiled = compile_model(3)
+    params = random_parameters(rng)
+    q, _ = random_state(rng, 3)
+    order = [0, 1, 2, 3, 4, 7, 5, 6]
+    reference = compiled.residual(q, params)
+    # rounding differs with the order of the ball sums: 1e-13 of the largest equation
+    np.testing.assert_allclose(
+        compiled.residual(q[order], params),
+        reference[order],
+        rtol=1e-12,
+        atol=1e-13 * np.abs(reference).max(),
+    )
+
+
+def test_kernel_cache_is_keyed_and_reused(tmp_path, monkeypatch) -> None:
+    model = compile_model(2)
+    assert model.path.parent == kernel_cache_dir() or "ballbalancer-kernels" in str(model.path)
+    assert _source_hash() in model.path.name
+    assert compile_model(2) is model  # in-process cache
+    source = model.path.read_text()
+    assert "Do not edit" in source and "def equilibrium(q, p, E, J)" in source
+    monkeypatch.setenv("BALLBALANCER_CACHE_DIR", str(tmp_path))
+    assert kernel_cache_dir() == tmp_path
+
+
+def test_invalid_requests() -> None:
+    with pytest.raises(ValueError, match="n_balls = 0: must be a whole number >= 1"):
+        compile_model(0)
+    with pytest.raises(ValueError, match="torsional_damping_frame = 'inertial'"):
+        compile_model(2, "inertial")
