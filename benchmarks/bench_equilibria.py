@@ -1,8 +1,11 @@
 """Benchmark: compiled model and equilibrium search vs the usual researcher's path.
 
-Baseline, measured in the same run on the same cases: sympy ``lambdify`` (numpy, CSE) of the
-same symbolic model, ``numpy.linalg.solve`` for q̈, and ``scipy.optimize.root`` (hybrid
-Powell, finite-difference Jacobian) from random starts for the equilibria.
+Baseline, measured in the same run on the same cases: sympy ``lambdify`` (numpy) of the same
+symbolic model — with default options and with ``cse=True``, the stronger of the two is the
+baseline of every ratio — ``numpy.linalg.solve`` for q̈, and
+``scipy.optimize.root`` (hybrid Powell, finite-difference Jacobian) from 300 random starts
+for the equilibria.  Two cases: the reference case (4 equilibria) and a strongly tilted
+three-ball case (θ = 0.3 rad, 20 equilibria), where completeness differs.
 
 Run:  python benchmarks/bench_equilibria.py [--quick]
 Prints a table of rates and ratios (ours / baseline) and the goals of issue 3.
@@ -41,13 +44,14 @@ def _best(func, repeat: int) -> float:
     return min(times)
 
 
-def baseline_functions(n_balls: int):
+def baseline_functions(n_balls: int, cse: bool):
     model = derive(n_balls)
     s = model.symbols
     args = (s.q, s.u, s.params, s.omega_d)
-    mass = sp.lambdify(args, model.mass_matrix, modules="numpy", cse=True)
-    forcing = sp.lambdify(args, model.forcing, modules="numpy", cse=True)
-    residual = sp.lambdify((s.q, s.params), list(model.equilibrium.equations), cse=True)
+    mass = sp.lambdify(args, model.mass_matrix, modules="numpy", cse=cse)
+    forcing = sp.lambdify(args, model.forcing, modules="numpy", cse=cse)
+    equations = list(model.equilibrium.equations)
+    residual = sp.lambdify((s.q, s.params), equations, modules="numpy", cse=cse)
 
     def rhs(y, params):
         size = len(y) // 2
@@ -89,47 +93,69 @@ def main() -> None:
     case = reference_case()
     params = case.parameter_vector()
     n = case.n_balls
-    rhs_base, residual_base = baseline_functions(n)
+    baselines = {cse: baseline_functions(n, cse) for cse in (False, True)}
     model = compile_model(n)
     rng = np.random.default_rng(1)
     y = np.concatenate([rng.normal(0, 1e-4, 5), [0.5, 2.0], rng.normal(0, 0.1, 7)])
-    np.testing.assert_allclose(model.rhs(y, params), rhs_base(y, params), rtol=1e-9, atol=1e-9)
+    for rhs_base, _ in baselines.values():
+        np.testing.assert_allclose(model.rhs(y, params), rhs_base(y, params), rtol=1e-9, atol=1e-9)
 
-    calls = 2000 if options.quick else 20000
-    t_base = _best(lambda: [rhs_base(y, params) for _ in range(calls)], 3) / calls
+    calls = 500 if options.quick else 5000
+    t_base = {
+        cse: _best(lambda f=f: [f(y, params) for _ in range(calls)], 3) / calls
+        for cse, (f, _) in baselines.items()
+    }
+    best_base = min(t_base.values())
     t_py = _best(lambda: [model.rhs(y, params) for _ in range(calls)], 3) / calls
     loop = 2_000_000
     model.module.rhs_repeat(y, params, 0.0, 10)
     t_loop = _best(lambda: model.module.rhs_repeat(y, params, 0.0, loop), 3) / loop
 
     starts = 100 if options.quick else 300
-    t0 = time.perf_counter()
-    base_roots = baseline_equilibria(case, residual_base, starts)
-    t_eq_base = time.perf_counter() - t0
-    found = find_equilibria(case)
-    t_eq = _best(lambda: find_equilibria(case), 3 if options.quick else 10)
+    repeat = 3 if options.quick else 10
+    hard = case.with_overrides({"balancer.balls": 3, "balancer.tilt": 0.3})
+    hard_baselines = {cse: baseline_functions(3, cse)[1] for cse in (False, True)}
+    equilibria_rows = []
+    for label, this, residuals in (
+        ("reference case", case, {cse: b[1] for cse, b in baselines.items()}),
+        ("n = 3, θ = 0.3 rad", hard, hard_baselines),
+    ):
+        base_times = {}
+        for cse, residual in residuals.items():
+            t0 = time.perf_counter()
+            base_roots = baseline_equilibria(this, residual, starts)
+            base_times[cse] = time.perf_counter() - t0
+            equilibria_rows.append(
+                (f"all equilibria, {label}: baseline cse={cse} ({starts} hybr starts), s",
+                 base_times[cse], f"found {len(base_roots)}")
+            )  # fmt: skip
+        found = find_equilibria(this)
+        t_ours = _best(lambda this=this: find_equilibria(this), repeat)
+        equilibria_rows.append(
+            (f"all equilibria, {label}: ours (warm), s", t_ours,
+             f"found {len(found)}; {min(base_times.values()) / t_ours:.0f}x the faster baseline")
+        )  # fmt: skip
 
     with tempfile.TemporaryDirectory() as cache:
         cold = cli_seconds(cache)
         warm = min(cli_seconds(cache) for _ in range(3))
 
     rows = [
-        ("rhs evaluations / s, baseline (lambdify + linalg.solve)", 1 / t_base, ""),
+        ("rhs evaluations / s, baseline lambdify default + linalg.solve", 1 / t_base[False], ""),
+        ("rhs evaluations / s, baseline lambdify cse=True + linalg.solve", 1 / t_base[True], ""),
         ("rhs evaluations / s, ours, compiled loop (one core)", 1 / t_loop,
-         f"{t_base / t_loop:.0f}x baseline; goal >= 2e6/s and >= 100x"),
+         f"{best_base / t_loop:.0f}x the faster baseline"),
         ("rhs evaluations / s, ours, one Python call each", 1 / t_py,
-         f"{t_base / t_py:.0f}x baseline"),
-        (f"all equilibria, baseline ({starts} hybr starts), s", t_eq_base,
-         f"found {len(base_roots)}"),
-        ("all equilibria, ours (warm), s", t_eq,
-         f"found {len(found)}; {t_eq_base / t_eq:.0f}x baseline; goal <= 0.020 s and >= 100x"),
+         f"{best_base / t_py:.0f}x the faster baseline"),
+        *equilibria_rows,
         ("CLI `ballbalancer equilibria` cold (imports + codegen + compile), s", cold,
          "goal <= 4 s"),
         ("CLI `ballbalancer equilibria` warm, s", warm, "goal <= 1.5 s"),
     ]  # fmt: skip
     print(f"reference case, n = {n}, machine: {os.cpu_count()} cores, {sys.version.split()[0]}")
     for label, value, note in rows:
-        print(f"{label:<70} {value:>12.4g}  {note}")
+        print(f"{label:<72} {value:>11.4g}  {note}")
+    print("goals (issue 3): rhs >= 2e6/s and >= 100x; all equilibria <= 0.020 s and >= 100x")
 
 
 if __name__ == "__main__":

@@ -224,10 +224,36 @@ def test_none_missed_against_brute_force_multistart() -> None:
     for _ in range(30):
         case = _random_case(rng)
         found = find_equilibria(case)
+        brute = _brute_force(case, 400, rng)
+        if not found.equilibria:  # e.g. near a critical speed the balls may never settle
+            assert found.status is RESULTS.no_equilibrium and not brute
+            continue
         _check_every_equilibrium(found)
         ours = np.array([e.coordinates for e in found])
         scales = scales_of(case)
-        for root in _brute_force(case, 400, rng):
+        for root in brute:
             assert _distances(ours, root, scales).min() < 1e-6, (case, root)
             total += 1
     assert total >= 60  # the comparison is not vacuous
+
+
+def test_no_equilibrium_exists_near_critical_speed() -> None:
+    """n = 3, θ = 8°, m ε = 8.3e-5 kg m < m_b R: between ~0.9 and ~1.05 ω_c the branches of
+    equilibria have folded away — there is no steady state (the balls keep moving).  The
+    search must say so, not invent one; a brute-force search agrees."""
+    base = reference_case().with_overrides(
+        {
+            "balancer.balls": 3,
+            "balancer.tilt": 0.14,
+            "rotor.eccentricity": 8.3e-5,
+            "rotor.unbalance_angle": 1.09,
+            "balancer.ball_damping": 0.015,
+        }
+    )
+    case = base.with_overrides({"operation.speed": 0.94 * base.critical_speed})
+    found = find_equilibria(case)
+    assert found.status is RESULTS.no_equilibrium and len(found) == 0
+    assert "may have none" in found.message
+    assert not _brute_force(case, 300, np.random.default_rng(1))
+    below = find_equilibria(base.with_overrides({"operation.speed": 0.85 * base.critical_speed}))
+    assert len(below) == 6

@@ -262,6 +262,13 @@ def _paper_table(report: PaperCheck) -> Table:
     return table
 
 
+def _whirl_without_balancer(case: Case) -> float:
+    """Jeffcott whirl radius m ε ω² / |k − m ω² + i c ω| of the rotor alone (closed form)."""
+    m, eps = case.rotor.mass, case.rotor.eccentricity
+    k, c, w = case.support.stiffness, case.support.damping, case.operation.speed
+    return m * eps * w**2 / math.hypot(k - m * w**2, c * w)
+
+
 @app.command()
 def demo(
     out: Annotated[
@@ -294,11 +301,24 @@ def demo(
         f"{len(report.checks)} exact identities, {verdict}, in {report.seconds:.2f} s. "
         "Errata: docs/errata.md."
     )
+    found = find_equilibria(case)
+    wide = _wide_console()
+    wide.print(_equilibria_table(found))
+    wide.print(f"status: {found.status.name} — {found.message}")
+    for e in found.stable:
+        without = _whirl_without_balancer(case)
+        console.print(
+            f"stable state: whirl {e.whirl_radius * 1e6:.3g} µm with the balancer vs "
+            f"{without * 1e6:.3g} µm without (rigid rotor, same supports): "
+            f"{e.whirl_radius / without:.2e} of it; tilt {e.tilt * 1e3:.3g} mrad; balls at "
+            + ", ".join(f"{math.degrees(b):.2f}°" for b in e.beta)
+        )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
+        (out / "equilibria.json").write_text(json.dumps(found.to_dict(), indent=1))
         (out / "equations.json").write_text(json.dumps(model_to_json(model), indent=1))
         (out / "equations.tex").write_text(model_to_latex(model) + "\n")
-        console.print(f"wrote {out / 'equations.json'} and {out / 'equations.tex'}")
+        console.print(f"wrote equations.json, equations.tex and equilibria.json to {out}")
     if not report.passed:
         raise typer.Exit(code=1)
 

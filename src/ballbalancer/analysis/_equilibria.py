@@ -198,7 +198,11 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     n_failed = count - n_converged
     if not found:
         status = RESULTS.no_equilibrium
-        message = f"none of {count} starts converged to an equilibrium inside the domain"
+        message = (
+            f"none of {count} starts converged to an equilibrium inside the domain: the "
+            "system may have none here (e.g. near a critical speed the balls may not settle; "
+            "simulate to see the motion)"
+        )
     else:
         status = RESULTS.successful
         n_stable = sum(e.stability.label == "stable" for e in found)

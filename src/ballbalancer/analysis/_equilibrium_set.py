@@ -38,7 +38,7 @@ class SearchOptions:
         ``degenerate`` when the scaled Jacobian's singular-value ratio is below this.
     """
 
-    max_starts: int = 800
+    max_starts: int = 400
     tolerance: float = 1e-13
     max_iterations: int = 60
     max_step: float = 0.5

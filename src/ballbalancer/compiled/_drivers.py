@@ -104,6 +104,33 @@ def _scaled_max(values, scale):
 
 
 @numba.njit(cache=True, nogil=True)
+def _regularized_step(jac, values, residual_scale, variable_scale, step, work):
+    """Solve (JsᵀJs + μI) s = −JsᵀEs in scaled variables (Js = D_E⁻¹ J D_x), step = D_x s."""
+    size = values.shape[0]
+    normal = np.empty((size, size))
+    gradient = np.empty(size)
+    trace = 0.0
+    for i in range(size):
+        total = 0.0
+        for k in range(size):
+            total -= jac[k, i] * variable_scale[i] * values[k] / residual_scale[k] ** 2
+        gradient[i] = total
+        for j in range(size):
+            total = 0.0
+            for k in range(size):
+                total += jac[k, i] * jac[k, j] / residual_scale[k] ** 2
+            normal[i, j] = total * variable_scale[i] * variable_scale[j]
+        trace += normal[i, i]
+    for i in range(size):
+        normal[i, i] += 1e-12 * trace / size + 1e-300
+    if not cholesky_solve(normal, gradient, step, work):
+        return False
+    for i in range(size):
+        step[i] *= variable_scale[i]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
 def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
     """Damped Newton with the exact Jacobian from ``x`` (updated in place).
 
@@ -142,8 +169,11 @@ def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
         for j in range(size):
             step[j] = -values[j]
         pivots = lu_solve(jac, step, step, work)
-        if pivots == 0.0:
-            return 2, iteration, _scaled_max(values, residual_scale), pivots
+        if pivots < 1e-10:
+            # Singular or nearly: a continuum of equilibria, a fold.  A Levenberg–Marquardt
+            # step (almost the minimum-norm one) still converges onto the solution set.
+            if not _regularized_step(jac, values, residual_scale, variable_scale, step, work):
+                return 2, iteration, _scaled_max(values, residual_scale), pivots
         longest = _scaled_max(step, variable_scale)
         if longest > max_step:
             for j in range(size):
