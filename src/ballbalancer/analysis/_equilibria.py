@@ -5,7 +5,8 @@ their structure:
 
 1. **Ball angles live on an n-torus, labels are interchangeable.**  Starts form a lattice
    on the torus reduced by ball permutations (``β_1 ≤ … ≤ β_n``: ``C(G+n−1, n)`` points for
-   G per angle instead of ``Gⁿ``), deterministic, with G as large as ``max_starts`` allows.
+   G per angle instead of ``Gⁿ``), deterministic, sized to the largest possible number of
+   equilibria, C(n+3, 3) (:class:`SearchOptions`).
 2. **The rotor follows the balls almost linearly.**  From each start the five rotor
    coordinates are first solved with the balls held (three Newton steps on the 5×5 block),
    then the whole system by damped Newton with the exact Jacobian (compiled kernels,
@@ -91,32 +92,47 @@ def _cluster(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]
     return clusters
 
 
-def _describe(
-    q: np.ndarray,
-    basin: int,
+def _describe_all(
+    roots: list[tuple[np.ndarray, int]],
     model: CompiledModel,
     params: np.ndarray,
     case: Case,
     scales: Scales,
     options: SearchOptions,
-) -> Equilibrium:
-    stability = classify(np.linalg.eigvals(model.equilibrium_state_matrix(q, params)))
-    residual = float(np.max(np.abs(model.residual(q, params)) / scales.residual))
-    jac = model.jacobian(q, params) / scales.residual[:, None] * scales.variable[None, :]
-    singular = np.linalg.svd(jac, compute_uv=False)
-    whirl = float(math.hypot(q[0], q[1]))
+) -> list[Equilibrium]:
+    """Stability, residual, degeneracy and d_i of every root, in batched calls."""
+    if not roots:
+        return []
+    states = np.array([q for q, _ in roots])
+    count, size = states.shape
+    matrices = np.empty((count, 2 * size, 2 * size))
+    values = np.empty((count, size))
+    jacobians = np.empty((count, size, size))
+    distances = np.empty((count, case.n_balls))
+    if not model.module.describe_batch(states, params, matrices, values, jacobians, distances):
+        raise FloatingPointError("mass matrix not positive definite at an equilibrium")
+    spectra = np.linalg.eigvals(matrices)
+    scaled = jacobians / scales.residual[None, :, None] * scales.variable[None, None, :]
+    singular = np.linalg.svd(scaled, compute_uv=False)
+    residuals = np.max(np.abs(values) / scales.residual, axis=1)
     reference = case.rotor.eccentricity if case.rotor.eccentricity > 0 else scales.length
-    return Equilibrium(
-        coordinates=q,
-        stability=stability,
-        whirl_radius=whirl,
-        tilt=float(math.acos(min(1.0, math.cos(q[3]) * math.cos(q[4])))),
-        d=model.characteristic_distance(q, params),
-        residual=residual,
-        degenerate=bool(singular[-1] <= options.degenerate_tolerance * singular[0]),
-        balanced=whirl <= options.balanced_tolerance * reference,
-        basin_starts=basin,
-    )
+    found = []
+    for k, (q, basin) in enumerate(roots):
+        whirl = float(math.hypot(q[0], q[1]))
+        found.append(
+            Equilibrium(
+                coordinates=q,
+                stability=classify(spectra[k]),
+                whirl_radius=whirl,
+                tilt=float(math.acos(min(1.0, math.cos(q[3]) * math.cos(q[4])))),
+                d=distances[k],
+                residual=float(residuals[k]),
+                degenerate=bool(singular[k, -1] <= options.degenerate_tolerance * singular[k, 0]),
+                balanced=whirl <= options.balanced_tolerance * reference,
+                basin_starts=basin,
+            )
+        )
+    return found
 
 
 def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibrium]:
@@ -173,7 +189,7 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     model = compile_model(case.n_balls, case.support.torsional_damping_frame)
     params = case.parameter_vector()
     scales = scales_of(case)
-    starts = _lattice(case.n_balls, options.max_starts)
+    starts = _lattice(case.n_balls, options.starts_for(case.n_balls))
     count = len(starts)
     states = np.empty_like(starts)
     codes = np.empty(count, dtype=np.int64)
@@ -187,10 +203,7 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     converged = codes == 0
     inside = np.all(np.abs(states[:, 3:5]) <= options.max_tilt, axis=1)
     roots = _canonical(states[converged & inside])
-    found = [
-        _describe(q, basin, model, params, case, scales, options)
-        for q, basin in _cluster(roots, scales)
-    ]
+    found = _describe_all(_cluster(roots, scales), model, params, case, scales, options)
     found = _merge_families(found, scales)
     found.sort(key=lambda e: (_ORDER[e.stability.label], e.whirl_radius, tuple(e.beta)))
     n_converged = int(converged.sum())

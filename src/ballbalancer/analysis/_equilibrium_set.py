@@ -22,9 +22,14 @@ class SearchOptions:
 
     Attributes
     ----------
+    starts_per_branch
+        Lattice starts on the ball-angle torus (after the reduction by ball permutations)
+        per possible equilibrium: for a given rotor state each ball's equation has at most
+        four roots, so a case has up to C(n+3, 3) equilibria (4, 10, 20, 35, … for
+        n = 1, 2, 3, 4; seen in strongly tilted cases); the lattice gets
+        ``starts_per_branch × C(n+3, 3)`` points, at most ``max_starts``.
     max_starts
-        Upper bound on the number of lattice starts on the ball-angle torus (after the
-        reduction by ball permutations).
+        Upper bound on the number of lattice starts.
     tolerance
         Newton stops when every scaled residual ``|E_j| / scale_j`` is below this.
     max_iterations, max_step
@@ -38,7 +43,8 @@ class SearchOptions:
         ``degenerate`` when the scaled Jacobian's singular-value ratio is below this.
     """
 
-    max_starts: int = 400
+    starts_per_branch: int = 20
+    max_starts: int = 6000
     tolerance: float = 1e-13
     max_iterations: int = 60
     max_step: float = 0.5
@@ -46,8 +52,13 @@ class SearchOptions:
     balanced_tolerance: float = 5e-2
     degenerate_tolerance: float = 1e-9
 
+    def starts_for(self, n_balls: int) -> int:
+        """How many lattice starts a case with ``n_balls`` balls gets."""
+        return min(self.max_starts, self.starts_per_branch * math.comb(n_balls + 3, 3))
+
     def __post_init__(self) -> None:
         checks = {
+            "starts_per_branch": self.starts_per_branch >= 1,
             "max_starts": self.max_starts >= 1,
             "tolerance": 0 < self.tolerance < 1e-6,
             "max_iterations": self.max_iterations >= 1,

@@ -28,6 +28,11 @@ if TYPE_CHECKING:
 # --- drivers: core ---
 
 
+# The rhs hot path inlines its Cholesky solve (2.2 -> 2.4 M evaluations/s); everything else
+# calls the shared compiled one, which keeps cold compile times down.
+_cholesky_inline = numba.njit(cache=True, nogil=True, inline="always")(cholesky_solve.py_func)
+
+
 def workspace():
     """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor (all C-contiguous;
     views of one block would be typed non-contiguous by numba and run 1.5x slower)."""
@@ -39,7 +44,7 @@ def workspace():
 def accelerations(q, u, p, omega_d, out, mass_matrix, forcing, factor):
     """q̈ = M(q)⁻¹ f(q, u) into ``out``; False if M is not positive definite."""
     mass_forcing(q, u, p, omega_d, mass_matrix, forcing)
-    return cholesky_solve(mass_matrix, forcing, out, factor)
+    return _cholesky_inline(mass_matrix, forcing, out, factor)
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -131,12 +136,28 @@ def _regularized_step(jac, values, residual_scale, variable_scale, step, work):
 
 
 @numba.njit(cache=True, nogil=True)
+def _rotor_correction(x, values, jac, rotor_jac, rotor_rhs, rotor_step, rotor_work):
+    """One Newton step on the five rotor equations with the balls held (in place)."""
+    for i in range(5):
+        rotor_rhs[i] = -values[i]
+        for j in range(5):
+            rotor_jac[i, j] = jac[i, j]
+    if lu_solve(rotor_jac, rotor_rhs, rotor_step, rotor_work) == 0.0:
+        return False
+    for i in range(5):
+        x[i] += rotor_step[i]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
 def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
     """Damped Newton with the exact Jacobian from ``x`` (updated in place).
 
-    First the rotor coordinates are solved with the balls held (they follow the balls
-    almost linearly), then the full 5+n system with backtracking on the scaled residual;
-    an accepted trial point's Jacobian is reused for the next step.
+    The rotor coordinates follow the balls almost linearly and their equations are stiff
+    (k ≫ the ball moments): so the rotor is first solved with the balls held, and each
+    trial point of the line search gets one rotor correction before its residual is judged
+    — the merit is then, in effect, that of the ball equations on the rotor's slow manifold,
+    and full Newton steps are accepted where a plain merit would backtrack.
     Returns (status, iterations, scaled max residual, smallest/largest LU pivot).
     """
     size = x.shape[0]
@@ -153,14 +174,8 @@ def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
     rotor_work = np.empty((5, 5))
     for _ in range(2):
         equilibrium(x, p, values, jac)
-        for i in range(5):
-            rotor_rhs[i] = -values[i]
-            for j in range(5):
-                rotor_jac[i, j] = jac[i, j]
-        if lu_solve(rotor_jac, rotor_rhs, rotor_step, rotor_work) == 0.0:
+        if not _rotor_correction(x, values, jac, rotor_jac, rotor_rhs, rotor_step, rotor_work):
             break
-        for i in range(5):
-            x[i] += rotor_step[i]
     equilibrium(x, p, values, jac)
     pivots = 1.0
     for iteration in range(max_iter):
@@ -188,12 +203,22 @@ def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
             if _scaled_norm(trial_values, residual_scale) < (1.0 - 1e-4 * alpha) * current:
                 accepted = True
                 break
+            if _rotor_correction(trial, trial_values, trial_jac, rotor_jac, rotor_rhs,
+                                 rotor_step, rotor_work):  # fmt: skip
+                equilibrium(trial, p, trial_values, trial_jac)
+                if _scaled_norm(trial_values, residual_scale) < (1.0 - 1e-4 * alpha) * current:
+                    accepted = True
+                    break
             alpha *= 0.5
         if not accepted:
             return 3, iteration, _scaled_max(values, residual_scale), pivots
-        x[:] = trial
-        values[:] = trial_values
-        jac[:, :] = trial_jac
+        # explicit loops: numba's array-to-slice assignment pulls in seconds of compile time
+        # (its shape-mismatch message machinery)
+        for i in range(size):
+            x[i] = trial[i]
+            values[i] = trial_values[i]
+            for j in range(size):
+                jac[i, j] = trial_jac[i, j]
     return 1, max_iter, _scaled_max(values, residual_scale), pivots
 
 
@@ -206,7 +231,8 @@ def newton_starts(starts, p, residual_scale, variable_scale, tol, max_iter, max_
         code, count, res, piv = newton_solve(
             x, p, residual_scale, variable_scale, tol, max_iter, max_step
         )
-        states[k] = x
+        for j in range(x.shape[0]):
+            states[k, j] = x[j]
         status[k] = code
         iterations[k] = count
         residuals[k] = res
@@ -253,6 +279,21 @@ def characteristic(q, p, out):
     characteristic_terms(q, p, numerator, norm_sq)
     for i in range(N_BALLS):
         out[i] = numerator[i] / np.sqrt(norm_sq[i]) if norm_sq[i] > 0.0 else np.nan
+
+
+@numba.njit(cache=True, nogil=True)
+def describe_batch(states, p, state_matrices, values, jacobians, distances):
+    """For each row q of ``states``: A (equilibrium_state_matrix), E, ∂E/∂q and d_i.
+
+    Returns False if the mass matrix is not positive definite at some row.
+    """
+    ok = True
+    for k in range(states.shape[0]):
+        q = states[k].copy()
+        ok = equilibrium_state_matrix(q, p, state_matrices[k]) and ok
+        equilibrium(q, p, values[k], jacobians[k])
+        characteristic(q, p, distances[k])
+    return ok
 
 
 # --- drivers: linear ---

@@ -15,7 +15,7 @@ import numpy as np
 __all__ = ["cholesky_solve", "lu_solve"]
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True)
 def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
     """Solve ``matrix @ out = rhs`` for symmetric positive-definite ``matrix``.
 
