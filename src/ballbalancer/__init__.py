@@ -26,3 +26,8 @@ from .model import characteristic_distance as characteristic_distance
 from .model import derive as derive
 from .model import model_to_json as model_to_json
 from .model import verify_paper as verify_paper
+from .simulate import IntegratorOptions as IntegratorOptions
+from .simulate import SpeedProfile as SpeedProfile
+from .simulate import Trajectory as Trajectory
+from .simulate import simulate as simulate
+from .simulate import simulate_batch as simulate_batch

@@ -57,6 +57,9 @@ DIMENSIONS: dict[str, Dimension] = {
         "a ball damping coefficient", "N*m*s/rad", "N m s/rad", "0.01 N*m*s/rad"
     ),
     "angular_speed": Dimension("an angular speed", "rad/s", "rad/s", "3000 rpm"),
+    # for command-line values (initial states, ramps), not case parameters
+    "time": Dimension("a time", "s", "s", "10 s"),
+    "speed": Dimension("a speed", "m/s", "m/s", "0.1 m/s"),
 }
 
 _RADIAN = ureg.radian

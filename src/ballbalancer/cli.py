@@ -16,6 +16,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Annotated, NoReturn
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -23,6 +24,7 @@ from rich.table import Table
 
 from . import __version__
 from ._case import Case
+from ._cli_values import parse_initial, parse_ramp
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
 from ._units import DIMENSIONS
@@ -38,6 +40,8 @@ from .model import (
     verify_paper,
 )
 from .model._export import ROUTES
+from .simulate import IntegratorOptions, Trajectory
+from .simulate import simulate as run_simulation
 
 __all__ = ["EXIT_INVALID", "app", "main"]
 
@@ -376,4 +380,84 @@ def equilibria(
             f"status: {found.status.name} — {found.message} ({found.wall_time * 1e3:.1f} ms)"
         )
     if not found.status.success:
+        raise typer.Exit(code=1)
+
+
+def _trajectory_table(run: Trajectory) -> Table:
+    case = run.case
+    table = Table(
+        title=f"Transient (n = {case.n_balls}, {run.profile.describe()}, torsional damping "
+        f"frame: {case.support.torsional_damping_frame})"
+    )
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    final = run.final_state
+    n = case.n_balls
+    rows = [
+        ("status", f"{run.status.name}: {run.message}"),
+        ("t_end reached [s]", f"{run.t_final:.6g}"),
+        ("settle time [s]", "—" if math.isnan(run.settle_time) else f"{run.settle_time:.6g}"),
+        ("final whirl radius [µm]", f"{math.hypot(final[0], final[1]) * 1e6:.4g}"),
+        ("final z_c [m]", f"{final[2]:.3e}"),
+        ("final γ1, γ2 [mrad]", f"{final[3] * 1e3:.4g}, {final[4] * 1e3:.4g}"),
+        ("final β [deg]", ", ".join(f"{math.degrees(b) % 360:.3f}" for b in final[5 : 5 + n])),
+        ("final max |rate|", f"{np.abs(final[5 + n:]).max():.2e}"),
+        ("final drive torque [N m]", f"{run.drive_torque[-1]:.4g}"),
+        ("method, steps (rejected), rhs evaluations",
+         f"{run.method}, {run.n_steps} ({run.n_rejected}), {run.nfev}"),
+        ("wall time [s]", f"{run.wall_time:.3f}"),
+    ]  # fmt: skip
+    for name, value in rows:
+        table.add_row(escape(name), escape(value))
+    return table
+
+
+@app.command()
+def simulate(
+    case: CaseArgument,
+    t_end: Annotated[float, typer.Option("--t-end", help="Final time, s.")],
+    overrides: SetOption = None,
+    initial: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--initial",
+            metavar="NAME=VALUE",
+            help="Initial value, e.g. beta=0.52,1.31 or x_c='0.1 mm' (SI/rad unless "
+            "a unit is given). Repeatable.",
+        ),
+    ] = None,
+    ramp: Annotated[
+        str | None,
+        typer.Option(
+            "--ramp",
+            metavar="FROM:TO:DURATION",
+            help="Linear speed ramp from t = 0, e.g. '500 rpm:3000 rpm:10'.",
+        ),
+    ] = None,
+    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance.")] = 1e-8,
+    method: Annotated[str, typer.Option("--method", help="auto, dop853 or radau.")] = "auto",
+    samples: Annotated[int, typer.Option("--samples", help="Output samples.")] = 1001,
+    stop_on_settle: Annotated[bool, typer.Option("--stop-on-settle")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+) -> None:
+    """Integrate the full nonlinear equations of motion (transient or run-up)."""
+    loaded = _load_case_or_exit(case, overrides)
+    try:
+        values = parse_initial(initial or [])
+        profile = parse_ramp(ramp) if ramp else None
+        options = IntegratorOptions(method=method, rtol=rtol, stop_on_settle=stop_on_settle)
+        run = run_simulation(loaded, t_end, initial=values, profile=profile, samples=samples,
+                             options=options)  # fmt: skip
+    except (CaseError, ValueError) as exc:
+        _fail(str(exc))
+    if out is not None:
+        run.save(out)
+    if as_json:
+        typer.echo(json.dumps(run.to_dict(), indent=1))
+    else:
+        _wide_console().print(_trajectory_table(run))
+        if out is not None:
+            Console().print(f"wrote {out}")
+    if not run.status.success:
         raise typer.Exit(code=1)

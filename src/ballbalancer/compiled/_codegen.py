@@ -126,7 +126,22 @@ LINEAR_KERNELS: tuple[Kernel, ...] = (
     Kernel("linearization", ("q", "u", "a", "p", "omega_d", "Jq", "Ju"),
            "Jq = d(f - M a)/dq and Ju = df/du at any state.", _linearization),
 )  # fmt: skip
-PARTS = ("core", "linear")
+
+
+def _drive_torque(model: SymbolicModel) -> list[tuple[str, sp.Matrix]]:
+    from ..model._lagrange import derive_drive_torque
+
+    torque = derive_drive_torque(model.n_balls, model.torsional_damping_frame)
+    return [("tau", sp.Matrix([torque]))]
+
+
+TRANSIENT_KERNELS: tuple[Kernel, ...] = (
+    Kernel("drive_torque", ("q", "u", "a", "p", "omega_d", "tau"),
+           "Torque about the spin axis that holds omega(t) (derive_drive_torque).",
+           _drive_torque),
+)  # fmt: skip
+PARTS = ("core", "linear", "transient")
+_PART_KERNELS = {"core": KERNELS, "linear": LINEAR_KERNELS, "transient": TRANSIENT_KERNELS}
 
 
 class _Printer(PythonCodePrinter):
@@ -195,9 +210,11 @@ def generate_source(n_balls: int, torsional_damping_frame: str, key: str, part: 
         "",
         "from ballbalancer.compiled._linalg import cholesky_solve, lu_solve",
     ]
+    core = module_name(n_balls, torsional_damping_frame, key, "core")
     if part == "linear":
-        core = module_name(n_balls, torsional_damping_frame, key, "core")
         header.append(f"from {core} import _solve_columns, accelerations, mass")
+    elif part == "transient":
+        header.append(f"from {core} import _new_workspace, accelerations, rhs")
     header += [
         "",
         f"N_BALLS = {n_balls}",
@@ -206,13 +223,17 @@ def generate_source(n_balls: int, torsional_damping_frame: str, key: str, part: 
         f"COORDINATES = {tuple(s.name for s in model.symbols.q)!r}",
         "",
     ]
-    kernels = [_kernel_source(model, k, printer)
-               for k in (KERNELS if part == "core" else LINEAR_KERNELS)]  # fmt: skip
-    drivers = (Path(__file__).parent / "_drivers.py").read_text()
+    kernels = [_kernel_source(model, k, printer) for k in _PART_KERNELS[part]]
+    here = Path(__file__).parent
+    drivers = (here / "_drivers.py").read_text()
     core_marker = "# --- drivers: core ---"
     linear_marker = "# --- drivers: linear ---"
     if part == "core":
         drivers = drivers[drivers.index(core_marker) : drivers.index(linear_marker)]
-    else:
+    elif part == "linear":
         drivers = drivers[drivers.index(linear_marker) :]
+    else:
+        drivers = (here / "_transient_drivers.py").read_text()
+        header.append("from scipy.integrate._ivp import dop853_coefficients as _dop853")
+        drivers = drivers[drivers.index("# --- drivers: transient ---") :]
     return "\n".join(header) + "\n\n" + "\n\n\n".join(kernels) + "\n\n\n" + drivers

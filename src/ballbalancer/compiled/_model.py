@@ -129,6 +129,11 @@ class CompiledModel:
         self.module.equilibrium(_vec(q), _vec(params), values, out)
         return out
 
+    @property
+    def transient(self) -> ModuleType:
+        """The generated time-integration module (made on first use)."""
+        return _load_part(self.n_balls, self.torsional_damping_frame, "transient")[1]
+
     def characteristic_distance(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """Eq. (32): d_i (m) for each ball at state q (NaN where undefined)."""
         out = np.empty(self.n_balls)
@@ -165,7 +170,7 @@ def _load_part(n_balls: int, torsional_damping_frame: str, part: str) -> tuple[P
     key = _source_hash()
     name = module_name(n_balls, torsional_damping_frame, key, part)
     directory = _writable_cache_dir()
-    if part == "linear":  # it imports the core module by name
+    if part != "core":  # the other parts import the core module by name
         _load_part(n_balls, torsional_damping_frame, "core")
     path = directory / f"{name}.py"
     if not path.exists():

@@ -42,7 +42,7 @@ from ._symbolic import (
 )
 from ._symbols import Symbols, symbols_for
 
-__all__ = ["derive_lagrange"]
+__all__ = ["derive_drive_torque", "derive_lagrange"]
 
 
 def _equations_of_piece(
@@ -167,4 +167,31 @@ def derive_lagrange(
         forcing=sp.ImmutableMatrix(forcing),
         equilibrium=equilibrium,
         energies=energies,
+    )
+
+
+@lru_cache(maxsize=32)
+def derive_drive_torque(
+    n_balls: int, torsional_damping_frame: TorsionalDampingFrame = "rotating"
+) -> sp.Expr:
+    """The torque about the spin axis that holds the speed profile ω(t).
+
+    With the spin angle φ (φ̇ = ω) as a further coordinate,
+    ``τ = d/dt ∂L/∂φ̇ − ∂L/∂φ − Q_φ = d/dt(∂L/∂ω) + ∂D/∂ω``: L does not depend on φ
+    (isotropic supports) and ``Q_φ = −∂D/∂ω`` (dampers acting on absolute velocities).
+    ``∂L/∂ω`` is the angular momentum about the spin axis.  A function of q, q̇, q̈, ω, ω̇;
+    at a steady state it is ``c ω (x_c² + y_c²)`` (+ the frame-fixed tilt dampers' share),
+    the power ``τ ω`` the dampers dissipate.
+    """
+    model = derive_lagrange(n_balls, torsional_damping_frame)
+    s = model.symbols
+    energies = model.energies
+    assert energies is not None
+    omega = s.p("omega")
+    spin_momentum = sp.Matrix([sp.diff(energies.kinetic, omega)])  # V does not depend on ω
+    return (
+        kin.rate(spin_momentum, s.q, s.u)[0]
+        + kin.rate(spin_momentum, s.u, s.a)[0]
+        + sp.diff(spin_momentum[0], omega) * s.omega_d
+        + sp.diff(energies.dissipation, omega)
     )
