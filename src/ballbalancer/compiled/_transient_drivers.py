@@ -54,13 +54,30 @@ def speed_at(t, profile_t, profile_w):
     return profile_w[k] + slope * (t - profile_t[k]), slope
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _fun(t, y, p, local, profile_t, profile_w, out, scratch):
+    if profile_t.shape[0] == 1:  # constant speed: ω is the profile's, ω̇ = 0
+        local[_OMEGA] = profile_w[0]
+        return rhs(y, local, 0.0, out, scratch)
     omega, omega_d = speed_at(t, profile_t, profile_w)
-    for i in range(p.shape[0]):
-        local[i] = p[i]
     local[_OMEGA] = omega
     return rhs(y, local, omega_d, out, scratch)
+
+
+@numba.njit(cache=True, nogil=True)
+def _combine(stages, weights, count, h, y, out):
+    """out = y + h Σ_j weights[j] stages[j], j < count (rows contiguous; zero weights skipped:
+    the DOP853 tableau is sparse)."""
+    size = y.shape[0]
+    for i in range(size):
+        out[i] = 0.0
+    for j in range(count):
+        weight = weights[j]
+        if weight != 0.0:
+            for i in range(size):
+                out[i] += weight * stages[j, i]
+    for i in range(size):
+        out[i] = y[i] + h * out[i]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -77,11 +94,7 @@ def _dense_coefficients(t_old, h, y_old, y_new, f_new, stages, p, local, profile
     """Hairer's DOP853 interpolant for the step (t_old, t_old + h): rows of ``dense``."""
     size = y_old.shape[0]
     for s in range(_N_STAGES + 1, _N_EXTENDED):
-        for i in range(size):
-            total = 0.0
-            for j in range(s):
-                total += stages[j, i] * _A[s, j]
-            work[i] = y_old[i] + total * h
+        _combine(stages, _A[s], s, h, y_old, work)
         _fun(t_old + _C[s] * h, work, p, local, profile_t, profile_w, stages[s], scratch)
     for i in range(size):
         delta = y_new[i] - y_old[i]
@@ -132,7 +145,7 @@ def integrate(y, t0, t_end, t_eval, p, profile_t, profile_w, rtol, atol, max_ste
     recorded.
     """
     size = y.shape[0]
-    local = np.empty(p.shape[0])
+    local = p.copy()  # p with ω(t) in place
     scratch = _new_workspace()
     stages = np.empty((_N_EXTENDED, size))
     dense = np.empty((3 + _D.shape[0], size))
@@ -142,6 +155,7 @@ def integrate(y, t0, t_end, t_eval, p, profile_t, profile_w, rtol, atol, max_ste
     f_new = np.empty(size)
     scale = np.empty(size)
     err5 = np.empty(size)
+    err3 = np.empty(size)
     sample = 0
     n_samples = t_eval.shape[0]
     nfev = 0
@@ -201,35 +215,29 @@ def integrate(y, t0, t_end, t_eval, p, profile_t, profile_w, rtol, atol, max_ste
             for i in range(size):
                 stages[0, i] = f[i]
             for s in range(1, _N_STAGES):
-                for i in range(size):
-                    total = 0.0
-                    for j in range(s):
-                        total += stages[j, i] * _A[s, j]
-                    work[i] = y[i] + total * h
+                _combine(stages, _A[s], s, h, y, work)
                 if not _fun(t + _C[s] * h, work, p, local, profile_t, profile_w, stages[s],
                             scratch):  # fmt: skip
                     return 5, t, sample, nfev, accepted, rejected, settle_time
-            for i in range(size):
-                total = 0.0
-                for j in range(_N_STAGES):
-                    total += stages[j, i] * _B[j]
-                y_new[i] = y[i] + h * total
+            _combine(stages, _B, _N_STAGES, h, y, y_new)
             if not _fun(t_new, y_new, p, local, profile_t, profile_w, f_new, scratch):
                 return 5, t, sample, nfev, accepted, rejected, settle_time
             nfev += _N_STAGES
             for i in range(size):
                 stages[_N_STAGES, i] = f_new[i]
+            for i in range(size):
+                err5[i] = 0.0
+                err3[i] = 0.0
+            for j in range(_N_STAGES + 1):
+                for i in range(size):
+                    err5[i] += stages[j, i] * _E5[j]
+                    err3[i] += stages[j, i] * _E3[j]
             norm5 = 0.0
             norm3 = 0.0
             for i in range(size):
                 scale[i] = atol[i] + max(abs(y[i]), abs(y_new[i])) * rtol
-                e5 = 0.0
-                e3 = 0.0
-                for j in range(_N_STAGES + 1):
-                    e5 += stages[j, i] * _E5[j]
-                    e3 += stages[j, i] * _E3[j]
-                norm5 += (e5 / scale[i]) ** 2
-                norm3 += (e3 / scale[i]) ** 2
+                norm5 += (err5[i] / scale[i]) ** 2
+                norm3 += (err3[i] / scale[i]) ** 2
             if norm5 == 0.0 and norm3 == 0.0:
                 error_norm = 0.0
             else:
