@@ -28,7 +28,7 @@ from ._cli_values import parse_initial, parse_ramp
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
 from ._units import DIMENSIONS
-from .analysis import EquilibriumSet, find_equilibria
+from .analysis import EquilibriumSet, find_equilibria, whirl_without_balancer
 from .examples import reference_case
 from .model import (
     PaperCheck,
@@ -266,13 +266,6 @@ def _paper_table(report: PaperCheck) -> Table:
     return table
 
 
-def _whirl_without_balancer(case: Case) -> float:
-    """Jeffcott whirl radius m ε ω² / |k − m ω² + i c ω| of the rotor alone (closed form)."""
-    m, eps = case.rotor.mass, case.rotor.eccentricity
-    k, c, w = case.support.stiffness, case.support.damping, case.operation.speed
-    return m * eps * w**2 / math.hypot(k - m * w**2, c * w)
-
-
 @app.command()
 def demo(
     out: Annotated[
@@ -310,7 +303,7 @@ def demo(
     wide.print(_equilibria_table(found))
     wide.print(f"status: {found.status.name} — {found.message}")
     for e in found.stable:
-        without = _whirl_without_balancer(case)
+        without = whirl_without_balancer(case)
         console.print(
             f"stable state: whirl {e.whirl_radius * 1e6:.3g} µm with the balancer vs "
             f"{without * 1e6:.3g} µm without (rigid rotor, same supports): "

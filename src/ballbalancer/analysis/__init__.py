@@ -6,3 +6,13 @@ from ._equilibrium_set import EquilibriumSet as EquilibriumSet
 from ._equilibrium_set import SearchOptions as SearchOptions
 from ._stability import Stability as Stability
 from ._stability import classify as classify
+from ._maps import MAP_FIELDS as MAP_FIELDS
+from ._maps import point_summary as point_summary
+from ._maps import summarize as summarize
+from ._maps import summary_vector as summary_vector
+from ._maps import whirl_without_balancer as whirl_without_balancer
+from ._branches import Bifurcation as Bifurcation
+from ._branches import Branch as Branch
+from ._branches import BranchSet as BranchSet
+from ._branches import ContinuationOptions as ContinuationOptions
+from ._continuation import continuation as continuation

@@ -12,6 +12,8 @@ Kernels (q: coordinates, u: rates, p: parameters in ``PARAMETER_NAMES`` order):
     ``M(q)`` and ``f(q, u, ω̇)`` of ``M q̈ = f``.
 ``residual(q, p, E)`` / ``equilibrium(q, p, E, J)``
     the 5+n equilibrium equations (Appendix sign) and their exact Jacobian ``∂E/∂q``.
+``parameter_jacobian(q, p, Jp)``
+    ``∂E/∂p`` for all parameters: the exact derivative along a continuation parameter.
 ``mass(q, p, M)``, ``rate_matrix(q, p, G)``
     ``M(q)`` and ``G = ∂f/∂u`` at ``u = 0`` (gyroscopic + damping): with ``−∂E/∂q`` they give
     the linearisation at an equilibrium.
@@ -61,6 +63,10 @@ def _equations(model: SymbolicModel) -> sp.Matrix:
 def _equilibrium(model: SymbolicModel) -> list[tuple[str, sp.Matrix]]:
     equations = _equations(model)
     return [("E", equations), ("J", equations.jacobian(sp.Matrix(model.symbols.q)))]
+
+
+def _parameter_jacobian(model: SymbolicModel) -> list[tuple[str, sp.Matrix]]:
+    return [("Jp", _equations(model).jacobian(sp.Matrix(model.symbols.params)))]
 
 
 def _rate_matrix(model: SymbolicModel) -> list[tuple[str, sp.Matrix]]:
@@ -114,6 +120,8 @@ KERNELS: tuple[Kernel, ...] = (
            lambda m: [("E", _equations(m))]),
     Kernel("equilibrium", ("q", "p", "E", "J"), "E(q) and its exact Jacobian dE/dq.",
            _equilibrium),
+    Kernel("parameter_jacobian", ("q", "p", "Jp"), "dE/dp for every parameter (continuation).",
+           _parameter_jacobian),
     Kernel("mass", ("q", "p", "M"), "Mass matrix M(q).",
            lambda m: [("M", sp.Matrix(m.mass_matrix))]),
     Kernel("rate_matrix", ("q", "p", "G"), "G = df/du at u = 0 (gyroscopic and damping).",
@@ -212,7 +220,7 @@ def generate_source(n_balls: int, torsional_damping_frame: str, key: str, part: 
         "import numba",
         "import numpy as np",
         "",
-        "from ballbalancer.compiled._linalg import cholesky_solve, lu_solve",
+        "from ballbalancer.compiled._linalg import cholesky_solve, lu_determinant_sign, lu_solve",
     ]
     core = module_name(n_balls, torsional_damping_frame, key, "core")
     if part == "linear":

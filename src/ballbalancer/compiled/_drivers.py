@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
-from ._linalg import cholesky_solve, lu_solve
+from ._linalg import cholesky_solve, lu_determinant_sign, lu_solve
 
 if TYPE_CHECKING:
     from ._kernel_stubs import (
@@ -293,6 +293,187 @@ def describe_batch(states, p, state_matrices, values, jacobians, distances):
         ok = equilibrium_state_matrix(q, p, state_matrices[k]) and ok
         equilibrium(q, p, values[k], jacobians[k])
         characteristic(q, p, distances[k])
+    return ok
+
+
+@numba.njit(cache=True, nogil=True)
+def _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local, values, jac,
+                         pjac, matrix):  # fmt: skip
+    """Scaled [∂E/∂x  ∂E/∂λ] at z = (q / var_scale, λ / lam_scale) into the top rows."""
+    n = SIZE
+    q = np.empty(n)
+    for i in range(n):
+        q[i] = z[i] * var_scale[i]
+    for i in range(p.shape[0]):
+        local[i] = p[i]
+    local[lam_index] = z[n] * lam_scale
+    equilibrium(q, local, values, jac)
+    parameter_jacobian(q, local, pjac)
+    for i in range(n):
+        for j in range(n):
+            matrix[i, j] = jac[i, j] * var_scale[j] / res_scale[i]
+        matrix[i, n] = pjac[i, lam_index] * lam_scale / res_scale[i]
+
+
+@numba.njit(cache=True, nogil=True)
+def corrector(z, z_pred, direction, p, lam_index, var_scale, lam_scale, res_scale, tol,
+              max_iter):  # fmt: skip
+    """Newton on [E(z) = 0, direction·(z − z_pred) = 0] from z (in place): the
+    pseudo-arclength corrector (``direction`` = e_λ fixes λ).  Returns (ok, iterations)."""
+    n = SIZE
+    local = np.empty(p.shape[0])
+    values = np.empty(n)
+    jac = np.empty((n, n))
+    pjac = np.empty((n, p.shape[0]))
+    matrix = np.empty((n + 1, n + 1))
+    residual_vec = np.empty(n + 1)
+    step = np.empty(n + 1)
+    work = np.empty((n + 1, n + 1))
+    for iteration in range(max_iter + 1):
+        _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local, values,
+                             jac, pjac, matrix)  # fmt: skip
+        largest = 0.0
+        constraint = 0.0
+        for i in range(n):
+            residual_vec[i] = -values[i] / res_scale[i]
+            largest = max(largest, abs(residual_vec[i]))
+        for i in range(n + 1):
+            constraint += direction[i] * (z[i] - z_pred[i])
+            matrix[n, i] = direction[i]
+        residual_vec[n] = -constraint
+        largest = max(largest, abs(constraint))
+        if largest <= tol:
+            return True, iteration
+        if iteration == max_iter or lu_solve(matrix, residual_vec, step, work) == 0.0:
+            return False, iteration
+        for i in range(n + 1):
+            z[i] += step[i]
+    return False, max_iter
+
+
+@numba.njit(cache=True, nogil=True)
+def tangent(z, reference, p, lam_index, var_scale, lam_scale, res_scale, out):
+    """Unit tangent of the branch at z, oriented along ``reference``; returns
+    sign det [[∂E/∂x, ∂E/∂λ], [tᵀ]] (its change marks a branch point)."""
+    n = SIZE
+    local = np.empty(p.shape[0])
+    values = np.empty(n)
+    jac = np.empty((n, n))
+    pjac = np.empty((n, p.shape[0]))
+    matrix = np.empty((n + 1, n + 1))
+    rhs_vec = np.zeros(n + 1)
+    work = np.empty((n + 1, n + 1))
+    _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local, values, jac,
+                         pjac, matrix)  # fmt: skip
+    for i in range(n + 1):
+        matrix[n, i] = reference[i]
+    rhs_vec[n] = 1.0
+    if lu_solve(matrix, rhs_vec, out, work) == 0.0:
+        return 0.0
+    norm = 0.0
+    for i in range(n + 1):
+        norm += out[i] ** 2
+    norm = np.sqrt(norm)
+    for i in range(n + 1):
+        out[i] /= norm
+        matrix[n, i] = out[i]
+    return lu_determinant_sign(matrix, work)
+
+
+@numba.njit(cache=True, nogil=True)
+def trace_branch(z0, t0, p, lam_index, var_scale, lam_scale, res_scale, lam_lo, lam_hi, ds,
+                 ds_min, ds_max, tol, bounds, out_z, out_t, out_det, out_ds):  # fmt: skip
+    """Pseudo-arclength continuation from z0 along t0 (scaled coordinates) until λ leaves
+    [lam_lo, lam_hi] (last point put on the bound), the branch closes, leaves ``bounds``
+    (|x_i| ≤ bounds_i) or ``len(out_z)`` points are stored.  Adaptive step: halved on a
+    failed corrector, grown 1.5x after fast convergence.  Returns (points, status): 0 left
+    the range, 1 step underflow, 2 left the domain, 3 closed loop, 4 point limit."""
+    n = SIZE
+    z = z0.copy()
+    t = t0.copy()
+    z_pred = np.empty(n + 1)
+    z_new = np.empty(n + 1)
+    t_new = np.empty(n + 1)
+    fixed = np.zeros(n + 1)
+    fixed[n] = 1.0
+    det = tangent(z, t, p, lam_index, var_scale, lam_scale, res_scale, t_new)
+    for i in range(n + 1):
+        t[i] = t_new[i]
+        out_z[0, i] = z[i]
+        out_t[0, i] = t[i]
+    out_det[0] = det
+    out_ds[0] = 0.0
+    count = 1
+    while count < out_z.shape[0]:
+        while True:
+            for i in range(n + 1):
+                z_pred[i] = z[i] + ds * t[i]
+                z_new[i] = z_pred[i]
+            ok, iterations = corrector(z_new, z_pred, t, p, lam_index, var_scale, lam_scale,
+                                       res_scale, tol, 8)  # fmt: skip
+            jump = 0.0
+            for i in range(n + 1):
+                jump = max(jump, abs(z_new[i] - z[i]))
+            if ok and jump <= 2.0 * ds:
+                break
+            ds *= 0.5
+            if ds < ds_min:
+                return count, 1
+        det = tangent(z_new, t, p, lam_index, var_scale, lam_scale, res_scale, t_new)
+        lam = z_new[n] * lam_scale
+        if lam > lam_hi or lam < lam_lo:
+            bound = lam_hi if lam > lam_hi else lam_lo
+            share = (bound / lam_scale - z[n]) / (z_new[n] - z[n])
+            for i in range(n + 1):
+                z_pred[i] = z[i] + share * (z_new[i] - z[i])
+            z_pred[n] = bound / lam_scale
+            for i in range(n + 1):
+                z_new[i] = z_pred[i]
+            if corrector(z_new, z_pred, fixed, p, lam_index, var_scale, lam_scale, res_scale,
+                         tol, 8)[0]:  # fmt: skip
+                for i in range(n + 1):
+                    out_z[count, i] = z_new[i]
+                    out_t[count, i] = t_new[i]
+                out_det[count] = det
+                out_ds[count] = share * ds
+                count += 1
+            return count, 0
+        for i in range(n):
+            if abs(z_new[i] * var_scale[i]) > bounds[i]:
+                return count, 2
+        for i in range(n + 1):
+            out_z[count, i] = z_new[i]
+            out_t[count, i] = t_new[i]
+        out_det[count] = det
+        out_ds[count] = ds
+        count += 1
+        closing = 0.0
+        for i in range(n + 1):
+            closing = max(closing, abs(z_new[i] - out_z[0, i]))
+        if count > 10 and closing < 0.5 * ds:
+            return count, 3
+        for i in range(n + 1):
+            z[i] = z_new[i]
+            t[i] = t_new[i]
+        if iterations <= 2:
+            ds = min(1.5 * ds, ds_max)
+        elif iterations >= 5:
+            ds *= 0.7
+    return count, 4
+
+
+@numba.njit(cache=True, nogil=True)
+def branch_state_matrices(points, p, lam_index, var_scale, lam_scale, out):
+    """equilibrium_state_matrix at every scaled branch point (λ set per point)."""
+    n = SIZE
+    local = p.copy()
+    q = np.empty(n)
+    ok = True
+    for k in range(points.shape[0]):
+        for i in range(n):
+            q[i] = points[k, i] * var_scale[i]
+        local[lam_index] = points[k, n] * lam_scale
+        ok = equilibrium_state_matrix(q, local, out[k]) and ok
     return ok
 
 

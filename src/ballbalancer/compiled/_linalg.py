@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["cholesky_solve", "lu_solve"]
+__all__ = ["cholesky_solve", "lu_determinant_sign", "lu_solve"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -90,3 +90,33 @@ def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndar
             s -= work[i, j] * out[j]
         out[i] = s / work[i, i]
     return smallest / largest
+
+
+@numba.njit(cache=True, nogil=True)
+def lu_determinant_sign(matrix: np.ndarray, work: np.ndarray) -> float:
+    """Sign of det(matrix) (+1, −1, or 0 if singular) by LU with partial pivoting."""
+    n = matrix.shape[0]
+    for i in range(n):
+        for j in range(n):
+            work[i, j] = matrix[i, j]
+    sign = 1.0
+    for k in range(n):
+        pivot = k
+        best = abs(work[k, k])
+        for i in range(k + 1, n):
+            if abs(work[i, k]) > best:
+                best = abs(work[i, k])
+                pivot = i
+        if best == 0.0:
+            return 0.0
+        if pivot != k:
+            sign = -sign
+            for j in range(n):
+                work[k, j], work[pivot, j] = work[pivot, j], work[k, j]
+        if work[k, k] < 0.0:
+            sign = -sign
+        for i in range(k + 1, n):
+            factor = work[i, k] / work[k, k]
+            for j in range(k + 1, n):
+                work[i, j] -= factor * work[k, j]
+    return sign
