@@ -13,10 +13,16 @@ from ._errors import CaseError as CaseError
 from ._status import RESULTS as RESULTS
 from ._units import to_si as to_si
 from ._units import ureg as ureg
+from .analysis import BranchSet as BranchSet
+from .analysis import ContinuationOptions as ContinuationOptions
 from .analysis import Equilibrium as Equilibrium
 from .analysis import EquilibriumSet as EquilibriumSet
 from .analysis import SearchOptions as SearchOptions
+from .analysis import bifurcation_curves as bifurcation_curves
+from .analysis import continuation as continuation
 from .analysis import find_equilibria as find_equilibria
+from .analysis import response_curve as response_curve
+from .analysis import stability_map as stability_map
 from .compiled import CompiledModel as CompiledModel
 from .compiled import compile_model as compile_model
 from .examples import reference_case as reference_case

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from ._names import ROTOR_COORDINATE_NAMES
+from ._sections import SECTIONS
 from ._units import to_si
 from .simulate import SpeedProfile
 
-__all__ = ["parse_initial", "parse_ramp"]
+__all__ = ["parse_initial", "parse_parameter_value", "parse_ramp"]
 
 _DIMENSION = {"x_c": "length", "y_c": "length", "z_c": "length", "gamma1": "angle",
               "gamma2": "angle", "beta": "angle", "x_c_d": "speed", "y_c_d": "speed",
@@ -53,3 +56,18 @@ def parse_ramp(text: str) -> SpeedProfile:
 
 
 assert set(ROTOR_COORDINATE_NAMES) <= set(_DIMENSION)
+
+
+def parse_parameter_value(key: str, text: str) -> float:
+    """A value of the case parameter ``key`` ("section.key") given on the command line,
+    e.g. ``("operation.speed", "3000 rpm")`` → 314.159…, in SI."""
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    field = next((f for f in fields(cls) if f.name == name), None) if cls else None
+    dimension = field.metadata.get("dimension") if field else None
+    if dimension is None:
+        valid = [f"{s}.{f.name}" for s, c in SECTIONS.items() for f in fields(c)
+                 if f.metadata.get("dimension")]  # fmt: skip
+        raise ValueError(f"parameter {key!r}: not a continuous case parameter; one of "
+                         f"{', '.join(valid)}")  # fmt: skip
+    return to_si(text, dimension=dimension, section=section, key=name)

@@ -52,7 +52,9 @@ class ContinuationOptions:
             "max_points": self.max_points >= 10,
         }.items():
             if not ok:
-                raise ValueError(f"ContinuationOptions.{name} = {getattr(self, name)!r} is out of range")
+                raise ValueError(
+                    f"ContinuationOptions.{name} = {getattr(self, name)!r} is out of range"
+                )
 
 
 @dataclass(frozen=True)
@@ -103,7 +105,10 @@ class Branch:
         points = []
         for k in range(len(self)):
             point = {"param": float(self.parameter[k])} | _state_dict(self.states[k])
-            point |= {"stability": self.stability[k], "max_real_eigenvalue": float(self.max_real[k])}
+            point |= {
+                "stability": self.stability[k],
+                "max_real_eigenvalue": float(self.max_real[k]),
+            }
             points.append(point)
         return {"points": points, "ends": list(self.end_reasons)}
 
@@ -151,7 +156,11 @@ class BranchSet:
             states[k, : len(b)] = b.states
             max_real[k, : len(b)] = b.max_real
             stable[k, : len(b)] = [s == "stable" for s in b.stability]
-        attrs = {f"{sec}.{key}": v for sec, vals in self.case.to_dict().items() for key, v in vals.items()}
+        attrs = {
+            f"{sec}.{key}": v
+            for sec, vals in self.case.to_dict().items()
+            for key, v in vals.items()
+        }
         attrs |= {"parameter": self.parameter, "status": self.status.name, "message": self.message,
                   "bifurcations": "; ".join(f"{b.type} at {b.parameter:.10g} (branch {b.branch})"
                                             for b in self.bifurcations)}  # fmt: skip
@@ -162,7 +171,10 @@ class BranchSet:
                 "max_real_eigenvalue": (("branch", "point"), max_real),
                 "stable": (("branch", "point"), stable),
             },
-            coords={"branch": np.arange(count), "point": np.arange(longest),
-                    "coordinate": list(coordinate_names(self.case.n_balls))},  # fmt: skip
+            coords={
+                "branch": np.arange(count),
+                "point": np.arange(longest),
+                "coordinate": list(coordinate_names(self.case.n_balls)),
+            },  # fmt: skip
             attrs=attrs,
         )

@@ -66,7 +66,9 @@ class _Tracer:
         else:
             self.res_scale = scales.residual
         self.size = 5 + case.n_balls
-        self.bounds = np.array([1e3 * scales.length] * 3 + [np.pi / 2] * 2 + [np.inf] * case.n_balls)
+        self.bounds = np.array(
+            [1e3 * scales.length] * 3 + [np.pi / 2] * 2 + [np.inf] * case.n_balls
+        )
         self.ds0 = (self.hi - self.lo) / self.lam_scale / options.points
         self.scales = scales
 
@@ -76,7 +78,9 @@ class _Tracer:
     def physical(self, z: np.ndarray) -> tuple[np.ndarray, float]:
         return z[: self.size] * self.var_scale, float(z[self.size] * self.lam_scale)
 
-    def trace(self, z0: np.ndarray, sign: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    def trace(
+        self, z0: np.ndarray, sign: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
         reference = np.zeros(self.size + 1)
         reference[self.size] = sign
         t0 = np.empty(self.size + 1)
@@ -121,7 +125,9 @@ def _hopf_indicator(spectrum: np.ndarray) -> float:
     return float(pairs.real.max()) if pairs.size else -np.inf
 
 
-def _locate(tracer: _Tracer, z: np.ndarray, t: np.ndarray, ds: float, indicator) -> np.ndarray | None:  # noqa: ANN001
+def _locate(
+    tracer: _Tracer, z: np.ndarray, t: np.ndarray, ds: float, indicator
+) -> np.ndarray | None:  # noqa: ANN001
     """Bisection on the arclength s ∈ (0, ds) from (z, t) for a sign change of indicator."""
     low, high = 0.0, ds
     value_low = indicator(z)
@@ -143,8 +149,15 @@ def _locate(tracer: _Tracer, z: np.ndarray, t: np.ndarray, ds: float, indicator)
     return point
 
 
-def _bifurcations(tracer: _Tracer, z: np.ndarray, t: np.ndarray, det: np.ndarray,
-                  steps: np.ndarray, spectra: np.ndarray, branch: int) -> list[Bifurcation]:  # fmt: skip
+def _bifurcations(
+    tracer: _Tracer,
+    z: np.ndarray,
+    t: np.ndarray,
+    det: np.ndarray,
+    steps: np.ndarray,
+    spectra: np.ndarray,
+    branch: int,
+) -> list[Bifurcation]:
     found = []
     hopf = np.array([_hopf_indicator(s) for s in spectra])
     for k in range(len(z) - 1):

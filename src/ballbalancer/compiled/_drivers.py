@@ -22,6 +22,7 @@ if TYPE_CHECKING:
         linearization,
         mass,
         mass_forcing,
+        parameter_jacobian,
         rate_matrix,
     )
 
@@ -165,6 +166,7 @@ def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
     jac = np.empty((size, size))
     trial_values = np.empty(size)
     trial_jac = np.empty((size, size))
+    scaled = np.empty((size, size))
     step = np.empty(size)
     trial = np.empty(size)
     work = np.empty((size, size))
@@ -181,9 +183,16 @@ def newton_solve(x, p, residual_scale, variable_scale, tol, max_iter, max_step):
     for iteration in range(max_iter):
         if _scaled_max(values, residual_scale) <= tol:
             return 0, iteration, _scaled_max(values, residual_scale), pivots
+        # Solve in scaled variables (rows by the residual scales, columns by the variable
+        # scales) so that the pivot ratio measures singularity, not units: light balls make
+        # the ball rows of the raw Jacobian ~1e-9 of the rotor rows.
+        for i in range(size):
+            step[i] = -values[i] / residual_scale[i]
+            for j in range(size):
+                scaled[i, j] = jac[i, j] * variable_scale[j] / residual_scale[i]
+        pivots = lu_solve(scaled, step, step, work)
         for j in range(size):
-            step[j] = -values[j]
-        pivots = lu_solve(jac, step, step, work)
+            step[j] *= variable_scale[j]
         if pivots < 1e-10:
             # Singular or nearly: a continuum of equilibria, a fold.  A Levenberg–Marquardt
             # step (almost the minimum-norm one) still converges onto the solution set.

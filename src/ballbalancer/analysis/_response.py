@@ -1,0 +1,111 @@
+"""Response versus speed, two-parameter maps and bifurcation curves.
+
+* :func:`response_curve` — the curve a balancer designer looks at first: the steady whirl
+  and tilt of the least-vibrating stable state over a speed range, beside the rotor alone
+  (closed form) and the suppression ratio.
+* :func:`stability_map` — every equilibrium and its stability on a grid over any two case
+  parameters, reduced to :data:`MAP_FIELDS` (where a stable, balanced state exists; the
+  residual vibration there).
+* :func:`bifurcation_curves` — fold and Hopf points in two parameters, by one-parameter
+  continuation (:func:`continuation`) in the first parameter at each value of the second.
+  (Not a two-parameter continuation of the fold/Hopf conditions: the curves are as fine as
+  the second parameter's grid; each point is located to the continuation's tolerance.)
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .._case import Case
+from ._branches import ContinuationOptions
+from ._continuation import continuation
+from ._maps import MAP_FIELDS, summary_vector
+
+__all__ = ["bifurcation_curves", "response_curve", "stability_map"]
+
+
+def _dim(key: str) -> str:
+    return key.replace(".", "_")
+
+
+def _grid_values(case: Case, keys: Sequence[str], grids: Sequence[np.ndarray],
+                 workers: int | None) -> np.ndarray:  # fmt: skip
+    mesh = np.meshgrid(*grids, indexing="ij")
+    points = [dict(zip(keys, (float(m.flat[i]) for m in mesh), strict=True))
+              for i in range(mesh[0].size)]  # fmt: skip
+
+    def evaluate(overrides: dict[str, float]) -> np.ndarray:
+        return summary_vector(case.with_overrides(overrides))
+
+    evaluate(points[0])  # compile or load the kernels before the threads start
+    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+        values = list(pool.map(evaluate, points))
+    return np.array(values).reshape(*mesh[0].shape, len(MAP_FIELDS))
+
+
+def _dataset(case: Case, keys: Sequence[str], grids: Sequence[np.ndarray], values: np.ndarray):  # noqa: ANN202
+    import xarray as xr
+
+    dims = [_dim(k) for k in keys]
+    data = {f.name: (dims, values[..., i], {"units": f.units, "description": f.description})
+            for i, f in enumerate(MAP_FIELDS)}  # fmt: skip
+    attrs = {f"{s}.{k}": v for s, vals in case.to_dict().items() for k, v in vals.items()}
+    attrs["torsional_damping_frame"] = case.support.torsional_damping_frame
+    return xr.Dataset(data, coords=dict(zip(dims, grids, strict=True)), attrs=attrs)
+
+
+def response_curve(case: Case, speeds: Sequence[float] | np.ndarray, *, workers: int | None = None):  # noqa: ANN201
+    """Steady response over ``speeds`` (rad/s): an ``xarray.Dataset`` over ``operation_speed``
+    with the :data:`MAP_FIELDS` — ``best_whirl`` / ``best_tilt`` (least-vibrating stable
+    state), ``whirl_without_balancer`` (Jeffcott closed form), ``suppression`` — and more.
+
+    Examples
+    --------
+    >>> from ballbalancer import reference_case
+    >>> case = reference_case()
+    >>> curve = response_curve(case, [2 * case.critical_speed, 3 * case.critical_speed])
+    >>> bool((curve.suppression < 0.05).all())
+    True
+    """
+    grid = np.asarray(speeds, dtype=float)
+    values = _grid_values(case, ["operation.speed"], [grid], workers)
+    return _dataset(case, ["operation.speed"], [grid], values)
+
+
+def stability_map(case: Case, x: tuple[str, Sequence[float]], y: tuple[str, Sequence[float]],
+                  *, workers: int | None = None):  # noqa: ANN201  # fmt: skip
+    """Every equilibrium and its stability on the grid ``y × x`` (``("section.key",
+    values)`` each, SI), as an ``xarray.Dataset`` of :data:`MAP_FIELDS` with dims named
+    after the keys (``balancer_tilt``, ``operation_speed``, …), computed on all cores."""
+    keys = [y[0], x[0]]
+    grids = [np.asarray(y[1], dtype=float), np.asarray(x[1], dtype=float)]
+    return _dataset(case, keys, grids, _grid_values(case, keys, grids, workers))
+
+
+def bifurcation_curves(case: Case, parameter: str, start: float, stop: float,
+                       second: tuple[str, Sequence[float]], *,
+                       options: ContinuationOptions | None = None):  # noqa: ANN201  # fmt: skip
+    """Fold, Hopf and branch points in (``second``, ``parameter``): an ``xarray.Dataset``
+    with one row per point found (``type``, ``second`` value, ``parameter`` value,
+    ``branch``), from :func:`continuation` over [start, stop] at each ``second`` value."""
+    import xarray as xr
+
+    rows: list[tuple[str, float, float, int]] = []
+    for value in np.asarray(second[1], dtype=float):
+        found = continuation(case.with_overrides({second[0]: float(value)}), parameter, start,
+                             stop, options=options)  # fmt: skip
+        rows += [(b.type, float(value), b.parameter, b.branch) for b in found.bifurcations]
+    return xr.Dataset(
+        {
+            "type": ("point", np.array([r[0] for r in rows], dtype=str)),
+            _dim(second[0]): ("point", np.array([r[1] for r in rows])),
+            _dim(parameter): ("point", np.array([r[2] for r in rows])),
+            "branch": ("point", np.array([r[3] for r in rows], dtype=int)),
+        },
+        attrs={"parameter": parameter, "second": second[0],
+               "method": "one-parameter continuation at each value of the second parameter"},
+    )  # fmt: skip

@@ -1,0 +1,289 @@
+"""Grid axes of a parameter sweep: which ``section.key`` is varied, over which SI values.
+
+A grid is written on the command line as ``KEY=SPEC``:
+
+* ``KEY=START:STOP:COUNT`` — ``COUNT`` evenly spaced values from ``START`` to ``STOP``, both
+  included (``numpy.linspace``), e.g. ``operation.speed=500 rpm:3000 rpm:100``;
+* ``KEY=V1,V2,...`` — the listed values, strictly increasing, e.g. ``balancer.balls=2,3,4``
+  (one value is allowed: ``balancer.tilt=2 deg``).
+
+Each bound or value is a number in SI units or a string with units, converted with
+:func:`ballbalancer.to_si` for the dimension of ``KEY`` (so a bare ``5`` for an angle is
+5 rad, not 5 degrees). Every physical field of a case section can be swept, and the integer
+``balancer.balls``; the string ``support.torsional_damping_frame`` cannot.
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from .._case import Case
+from .._errors import CaseError
+from .._sections import SECTIONS
+from .._units import DIMENSIONS, to_si
+
+__all__ = ["SWEEPABLE_KEYS", "GridAxis", "check_axes", "parse_grid"]
+
+_FORMS = (
+    "expected KEY=START:STOP:COUNT or KEY=V1,V2,... "
+    "(e.g. 'operation.speed=500 rpm:3000 rpm:100' or 'balancer.balls=2,3,4')"
+)
+_COUNT_ALLOWED = "COUNT must be a whole number >= 1 (the number of values, both bounds included)"
+_WHOLE = re.compile(r"[+-]?\d+")
+
+
+def _sweepable() -> dict[str, str | None]:
+    """``"section.key"`` -> dimension name, or None for an integer key (``balancer.balls``)."""
+    keys: dict[str, str | None] = {}
+    for name, cls in SECTIONS.items():
+        for f in fields(cls):
+            if "dimension" in f.metadata:
+                keys[f"{name}.{f.name}"] = f.metadata["dimension"]
+            elif f.type in (int, "int"):
+                keys[f"{name}.{f.name}"] = None
+    return keys
+
+
+#: Keys that can be swept -> their dimension (a key of ``DIMENSIONS``), None for integers.
+SWEEPABLE_KEYS: dict[str, str | None] = _sweepable()
+
+
+def _key_error(key: str) -> str:
+    """Why ``key`` cannot be swept, with a suggestion and the list of valid keys."""
+    valid = ", ".join(SWEEPABLE_KEYS)
+    section, _, name = key.partition(".")
+    if section in SECTIONS and name in {f.name for f in fields(SECTIONS[section])}:
+        return f"key {key!r} is not a number and cannot be swept; sweepable keys are {valid}"
+    match = difflib.get_close_matches(key, list(SWEEPABLE_KEYS), n=1, cutoff=0.6)
+    hint = f" (did you mean {match[0]!r}?)" if match else ""
+    return f"unknown key {key!r}{hint}; sweepable keys are {valid}"
+
+
+@dataclass(frozen=True, eq=False)
+class GridAxis:
+    """One axis of a sweep grid.
+
+    Parameters
+    ----------
+    key : str
+        The swept parameter, ``"section.key"`` (see :data:`SWEEPABLE_KEYS`).
+    values : array_like
+        The values in SI units: finite, at least one, strictly increasing. Stored as a
+        read-only float64 array, or int64 for an integer key (whose values must be whole).
+    spec : str, optional
+        How the axis was written (``"balancer.tilt=0 deg:5 deg:50"``); recorded in the
+        store for the reader. Not part of equality: two axes are equal when their keys and
+        values are.
+
+    Raises
+    ------
+    ValueError
+        For an unknown or non-numeric key, or invalid values.
+
+    Examples
+    --------
+    >>> axis = GridAxis("operation.speed", [100.0, 200.0, 300.0])
+    >>> axis.dim, len(axis)
+    ('operation_speed', 3)
+    """
+
+    key: str
+    values: np.ndarray
+    spec: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.key not in SWEEPABLE_KEYS:
+            raise ValueError(_key_error(str(self.key)))
+        values = np.array(self.values, dtype=np.float64, ndmin=1)
+        where = f"grid axis {self.key}"
+        if values.ndim != 1 or values.size == 0:
+            raise ValueError(f"{where}: needs a 1-D sequence of at least one value")
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{where}: values must be finite, got {values.tolist()}")
+        steps = np.diff(values)
+        if np.any(steps <= 0):
+            k = int(np.argmax(steps <= 0))
+            raise ValueError(
+                f"{where}: values must be strictly increasing, but value {k + 1} "
+                f"({values[k]!r}) is followed by {values[k + 1]!r}"
+            )
+        if SWEEPABLE_KEYS[self.key] is None:
+            if not np.all(values == np.round(values)):
+                raise ValueError(f"{where}: values must be whole numbers, got {values.tolist()}")
+            values = values.astype(np.int64)
+        values.setflags(write=False)
+        object.__setattr__(self, "values", values)
+
+    @property
+    def dim(self) -> str:
+        """Dimension name in the dataset: the key with ``.`` replaced by ``_``."""
+        return self.key.replace(".", "_")
+
+    @property
+    def units(self) -> str:
+        """SI unit of the values as shown to users (``"1"`` for an integer key)."""
+        dimension = SWEEPABLE_KEYS[self.key]
+        return "1" if dimension is None else DIMENSIONS[dimension].label
+
+    @property
+    def description(self) -> str:
+        """The spec as given, or an SI list of the values."""
+        if self.spec is not None:
+            return self.spec
+        return f"{self.key}=" + ",".join(repr(v) for v in self.values.tolist())
+
+    def __len__(self) -> int:
+        return int(self.values.size)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, GridAxis):
+            return NotImplemented
+        return (
+            self.key == other.key
+            and self.values.dtype == other.values.dtype
+            and np.array_equal(self.values, other.values)
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.key, self.values.dtype.str, self.values.tobytes()))
+
+
+def parse_grid(spec: str, case: Case) -> GridAxis:
+    """Parse ``KEY=START:STOP:COUNT`` or ``KEY=V1,V2,...`` into a :class:`GridAxis`.
+
+    Parameters
+    ----------
+    spec : str
+        The grid, e.g. ``"operation.speed=50:500:200"`` (SI), ``"balancer.tilt=0 deg:5 deg:50"``
+        (units per bound), ``"balancer.balls=2,3,4"`` (a list).
+    case : Case
+        The base case; every value of the axis must give a valid case when substituted into
+        it (e.g. ``operation.speed`` > 0), so that no point of the sweep fails later.
+
+    Returns
+    -------
+    GridAxis
+
+    Raises
+    ------
+    ValueError
+        Naming the spec, the offending value and what is allowed.
+
+    Examples
+    --------
+    >>> from ballbalancer import reference_case
+    >>> axis = parse_grid("balancer.tilt=0 deg:4 deg:3", reference_case())
+    >>> axis.key, [round(v, 6) for v in axis.values]
+    ('balancer.tilt', [0.0, 0.034907, 0.069813])
+    >>> parse_grid("balancer.balls=2,3,4", reference_case()).values.tolist()
+    [2, 3, 4]
+    """
+    key, sep, body = spec.partition("=")
+    key, body = key.strip(), body.strip()
+    if not sep or not key or not body:
+        raise ValueError(f"grid {spec!r}: {_FORMS}")
+    if key not in SWEEPABLE_KEYS:
+        raise ValueError(f"grid {spec!r}: {_key_error(key)}")
+    if ":" in body:
+        values = _parse_range(spec, key, body)
+    else:
+        values = [_parse_value(spec, key, item) for item in body.split(",")]
+        for k in range(len(values) - 1):
+            if values[k + 1] <= values[k]:
+                raise ValueError(
+                    f"grid {spec!r}: listed values must be strictly increasing, but "
+                    f"{values[k + 1]!r} follows {values[k]!r} (SI)"
+                )
+    try:
+        axis = GridAxis(key, np.asarray(values), spec=spec.strip())
+    except ValueError as exc:
+        raise ValueError(f"grid {spec!r}: {exc}") from None
+    check_axes(case, [axis])
+    return axis
+
+
+def _parse_range(spec: str, key: str, body: str) -> np.ndarray:
+    parts = body.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"grid {spec!r}: START:STOP:COUNT needs 3 parts, got {len(parts)}")
+    start, stop = (_parse_value(spec, key, part) for part in parts[:2])
+    count_text = parts[2].strip()
+    if not _WHOLE.fullmatch(count_text) or int(count_text) < 1:
+        raise ValueError(f"grid {spec!r}: COUNT {count_text!r}: {_COUNT_ALLOWED}")
+    count = int(count_text)
+    if stop < start:
+        raise ValueError(
+            f"grid {spec!r}: START {parts[0].strip()!r} is above STOP {parts[1].strip()!r} "
+            f"({start!r} > {stop!r} in SI); axes must increase, write the smaller bound first"
+        )
+    if count == 1 and start != stop:
+        # linspace would silently drop STOP; a single value is written KEY=VALUE.
+        raise ValueError(
+            f"grid {spec!r}: COUNT 1 with START != STOP is ambiguous; "
+            f"for a single value write {key}=VALUE"
+        )
+    if count > 1 and start == stop:
+        raise ValueError(f"grid {spec!r}: START == STOP repeats one value {count} times")
+    values = np.linspace(start, stop, count)
+    if SWEEPABLE_KEYS[key] is None:
+        rounded = np.round(values)
+        if not np.allclose(values, rounded, rtol=0.0, atol=1e-9):
+            raise ValueError(
+                f"grid {spec!r}: {key} must be a whole number, but {count} values from "
+                f"{start!r} to {stop!r} include {values[np.argmax(values != rounded)]!r}"
+            )
+        values = rounded
+    return values
+
+
+def _parse_value(spec: str, key: str, text: str) -> float:
+    text = text.strip()
+    dimension = SWEEPABLE_KEYS[key]
+    if dimension is None:
+        if not _WHOLE.fullmatch(text):
+            raise ValueError(f"grid {spec!r}: value {text!r}: {key} must be a whole number")
+        return float(int(text))
+    section, _, name = key.partition(".")
+    try:
+        return to_si(text, dimension=dimension, section=section, key=name)
+    except CaseError as exc:
+        raise ValueError(f"grid {spec!r}: {exc}") from None
+
+
+def check_axes(case: Case, axes: Sequence[GridAxis]) -> None:
+    """Check that the grid gives valid cases, before any point is computed.
+
+    Every value of every axis is substituted into ``case`` alone, and then every corner of
+    the grid (lowest or highest value of each axis) at once: the only constraint between
+    parameters, ``inertia_polar <= 2 inertia_transverse``, is monotone in both, so if the
+    corners are valid every point is.
+
+    Raises
+    ------
+    ValueError
+        Naming the axis (its spec) and the value, with the case's own message.
+    """
+    for axis in axes:
+        for value in axis.values.tolist():
+            _check_point(case, {axis.key: value}, axis.description)
+    if len(axes) > 1:
+        ends = [(axis.values[0].item(), axis.values[-1].item()) for axis in axes]
+        for corner in itertools.product(*ends):
+            overrides = {axis.key: value for axis, value in zip(axes, corner, strict=True)}
+            where = " and ".join(axis.description for axis in axes)
+            _check_point(case, overrides, where)
+
+
+def _check_point(case: Case, overrides: dict[str, Any], where: str) -> None:
+    try:
+        case.with_overrides(overrides)
+    except CaseError as exc:
+        shown = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
+        raise ValueError(f"grid {where!r}: at {shown} (SI) the case is invalid: {exc}") from None

@@ -1,0 +1,378 @@
+"""Running a sweep: serially, on a local Dask cluster, or on an existing one; resumable.
+
+Every mode computes each chunk with the same module-level function, :func:`compute_block`,
+which rebuilds each point's case from the base case's dict plus that point's overrides and
+calls :func:`~ballbalancer.analysis.summary_vector`. Nothing is reduced across points, so
+the numbers do not depend on the mode, the number of workers or the order chunks finish in:
+serial, local-cluster and external-cluster runs are bit-identical. Only the driver (the
+process calling :func:`run_sweep`) writes the store, one finished chunk at a time.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import time
+import uuid
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    ProgressColumn,
+    Task,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.text import Text
+
+from .._case import Case
+from .._case_io import apply_overrides
+from .._status import RESULTS
+from ..analysis import MAP_FIELDS, summary_vector
+from ._grid import GridAxis, check_axes
+from ._store import DEFAULT_CHUNK_POINTS, SweepStore, block_points, sweep_dataset
+
+__all__ = ["SweepResult", "compute_block", "run_sweep"]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcome of :func:`run_sweep`.
+
+    Attributes
+    ----------
+    path : Path
+        The Zarr store.
+    shape : tuple of int
+        Grid shape, one entry per axis.
+    n_points : int
+        Points in the grid.
+    n_computed : int
+        Points computed by this run.
+    n_skipped : int
+        Points already done in the store before this run (resume).
+    wall_time : float
+        Seconds this run took, cluster start-up included.
+    status : RESULTS
+        ``RESULTS.successful`` (every point done) or ``RESULTS.interrupted`` (Ctrl-C; the
+        finished chunks are kept and the store can be resumed).
+    message : str
+        A human-readable summary.
+    """
+
+    path: Path
+    shape: tuple[int, ...]
+    n_points: int
+    n_computed: int
+    n_skipped: int
+    wall_time: float
+    status: RESULTS
+    message: str
+
+    def to_xarray(self) -> xr.Dataset:
+        """Open the store as an :class:`xarray.Dataset` (``xarray.open_zarr``)."""
+        return sweep_dataset(self.path)
+
+
+def compute_block(
+    base: dict[str, dict[str, Any]], keys: tuple[str, ...], values: tuple[np.ndarray, ...]
+) -> np.ndarray:
+    """Compute :func:`summary_vector` at every point of one chunk (a Dask task).
+
+    Parameters
+    ----------
+    base : dict
+        ``case.to_dict()`` of the base case (plain data, so the task pickles cheaply).
+    keys : tuple of str
+        The swept ``"section.key"`` names, one per axis.
+    values : tuple of ndarray
+        The chunk's coordinate values along each axis.
+
+    Returns
+    -------
+    ndarray
+        ``(points, len(MAP_FIELDS))`` float64, the points in C order of the chunk.
+    """
+    count = math.prod(len(v) for v in values)
+    out = np.empty((count, len(MAP_FIELDS)), dtype=np.float64)
+    # tolist() gives Python floats (and ints for balancer.balls) with the exact same values.
+    points = itertools.product(*(np.asarray(v).tolist() for v in values))
+    for row, point in enumerate(points):
+        overrides = dict(zip(keys, point, strict=True))
+        out[row] = summary_vector(Case.from_dict(apply_overrides(base, overrides)))
+    return out
+
+
+def run_sweep(
+    case: Case,
+    axes: Sequence[GridAxis],
+    out: str | PathLike[str],
+    *,
+    resume: bool = False,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk_points: int | None = None,
+    progress: bool = True,
+) -> SweepResult:
+    """Compute the :data:`~ballbalancer.analysis.MAP_FIELDS` over a grid into a Zarr store.
+
+    Parameters
+    ----------
+    case : Case
+        The base case; each point replaces the swept keys by the point's coordinates.
+    axes : sequence of GridAxis
+        One or more axes (see :func:`parse_grid`); the grid is their outer product.
+    out : path
+        The store directory (``*.zarr``); it must not exist unless ``resume``.
+    resume : bool, default False
+        Continue the existing store at ``out``: check it was made for the same case (the swept
+        keys aside), grid and chunking, and compute only the chunks not done.
+    workers : int, optional
+        Worker processes of the local Dask cluster (1 thread each); default: every core
+        this process may use. ``0`` computes serially in this process.
+    scheduler : str, optional
+        ``"serial"`` (same as ``workers=0``) or the address of a running Dask scheduler
+        (``"tcp://host:8786"``), whose workers must have ballbalancer installed; no cluster
+        is then created. Default: a local cluster, created and closed here.
+    chunk_points : int, optional
+        Most points per chunk, the unit of work and of storage (see
+        :func:`~ballbalancer.sweep._store.chunk_shape`); default 256 for a new store and the
+        store's own when resuming.
+    progress : bool, default True
+        Show a progress bar on stderr (points done of total, points/s, time left).
+
+    Returns
+    -------
+    SweepResult
+        ``status`` is ``RESULTS.interrupted`` after Ctrl-C: the cluster is closed and the
+        finished chunks are kept, so ``resume=True`` finishes the sweep.
+
+    Raises
+    ------
+    ValueError
+        For an invalid grid or option, or a store made for another case or grid.
+    FileExistsError
+        If ``out`` exists and ``resume`` is False.
+    FileNotFoundError
+        If ``resume`` is True and there is no store at ``out``.
+    ConnectionError
+        If the scheduler at ``scheduler`` cannot be reached.
+    """
+    start = time.perf_counter()
+    axes = tuple(axes)
+    _check_grid(case, axes)
+    mode, n_workers = _resolve_mode(workers, scheduler)
+    path = Path(out)
+    if path.exists():
+        if not resume:
+            raise FileExistsError(
+                f"{path} already exists; use --resume (resume=True) to continue that sweep, "
+                "or remove it to start again"
+            )
+        store = SweepStore.open(path)
+        store.check_matches(case, axes, chunk_points)
+        store.remove_partial_files()
+    elif resume:
+        raise FileNotFoundError(
+            f"no sweep store at {path} to resume; leave out --resume to start a new sweep"
+        )
+    else:
+        store = SweepStore.create(path, case, axes, chunk_points or DEFAULT_CHUNK_POINTS)
+
+    pending = list(store.iter_pending())
+    n_points = math.prod(store.shape)
+    n_pending = sum(block_points(store.blocks[i]) for i in pending)
+    n_skipped = n_points - n_pending
+    base = case.to_dict()
+    keys = tuple(axis.key for axis in axes)
+    computed = 0
+    interrupted = False
+
+    def write(index: int, values: np.ndarray) -> None:
+        nonlocal computed
+        store.write_block(index, values)
+        computed += block_points(store.blocks[index])
+        advance(block_points(store.blocks[index]))
+
+    with _progress_bar(progress, n_points, n_skipped) as advance:
+        try:
+            if not pending:
+                pass
+            elif mode == "serial":
+                for index in pending:
+                    write(index, compute_block(base, keys, store.block_values(index, axes)))
+            else:
+                # More workers than chunks would only cost start-up time.
+                size = None if n_workers is None else min(n_workers, len(pending))
+                with _dask_client(size, scheduler if mode == "external" else None) as client:
+                    _run_on_dask(client, store, axes, base, keys, pending, write)
+        except KeyboardInterrupt:
+            interrupted = True
+
+    wall = time.perf_counter() - start
+    left = n_points - n_skipped - computed
+    if interrupted:
+        status = RESULTS.interrupted
+        message = (
+            f"interrupted after computing {computed} points this run; {left} of {n_points} "
+            "points left: rerun with --resume (resume=True) to finish"
+        )
+    else:
+        status = RESULTS.successful
+        message = f"all {n_points} points done: {computed} computed, {n_skipped} already done"
+    return SweepResult(
+        path=path,
+        shape=store.shape,
+        n_points=n_points,
+        n_computed=computed,
+        n_skipped=n_skipped,
+        wall_time=wall,
+        status=status,
+        message=message,
+    )
+
+
+def _check_grid(case: Case, axes: tuple[GridAxis, ...]) -> None:
+    if not axes:
+        raise ValueError("a sweep needs at least one grid axis")
+    for axis in axes:
+        if not isinstance(axis, GridAxis):
+            raise ValueError(f"grid axes must be GridAxis objects, got {type(axis).__name__}")
+    keys = [axis.key for axis in axes]
+    repeated = sorted({k for k in keys if keys.count(k) > 1})
+    if repeated:
+        raise ValueError(f"each key may be swept by one grid only; repeated: {', '.join(repeated)}")
+    check_axes(case, axes)
+
+
+def _resolve_mode(workers: int | None, scheduler: str | None) -> tuple[str, int | None]:
+    """``("serial" | "local" | "external", number of local workers or None)``."""
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
+    ):
+        raise ValueError(f"workers must be a whole number >= 0, got {workers!r}")
+    if scheduler is None:
+        if workers == 0:
+            return "serial", None
+        return "local", workers if workers is not None else _available_cores()
+    if scheduler == "serial":
+        if workers:
+            raise ValueError(f"scheduler 'serial' runs in this process; workers={workers} given")
+        return "serial", None
+    if "://" in scheduler:
+        if workers is not None:
+            raise ValueError(
+                f"workers={workers} applies to a local cluster only; the cluster at "
+                f"{scheduler} computes with its own workers"
+            )
+        return "external", None
+    raise ValueError(
+        f"scheduler {scheduler!r}: must be 'serial' or the address of a running Dask "
+        "scheduler, e.g. 'tcp://127.0.0.1:8786'"
+    )
+
+
+def _available_cores() -> int:
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def _dask_client(n_workers: int | None, address: str | None) -> Iterator[Any]:
+    """A client of a new local cluster (closed on exit) or of the scheduler at ``address``."""
+    # Imported here: distributed takes ~0.5 s to import and serial runs do not need it.
+    from distributed import Client, LocalCluster
+
+    with ExitStack() as stack:
+        if address is None:
+            # One thread per process: the kernels hold the GIL for short stretches only, but
+            # processes keep every worker's numba and numpy state apart. No dashboard: it
+            # needs a free port and bokeh; start your own cluster and pass its address to
+            # watch one.
+            cluster = LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            stack.callback(cluster.close)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(address, timeout="30s")
+            except (OSError, TimeoutError) as exc:
+                raise ConnectionError(
+                    f"cannot connect to the Dask scheduler at {address}: {exc}"
+                ) from None
+        stack.callback(client.close)
+        yield client
+
+
+def _run_on_dask(
+    client: Any,
+    store: SweepStore,
+    axes: Sequence[GridAxis],
+    base: dict[str, dict[str, Any]],
+    keys: tuple[str, ...],
+    pending: list[int],
+    write: Callable[[int, np.ndarray], None],
+) -> None:
+    """One task per pending chunk; write each as it finishes; cancel the rest on any exit."""
+    from distributed import as_completed
+
+    run = uuid.uuid4().hex[:12]
+    futures = {
+        client.submit(
+            compute_block, base, keys, store.block_values(index, axes),
+            key=f"ballbalancer-sweep-{run}-{index}", retries=0,
+        ): index
+        for index in pending
+    }  # fmt: skip
+    try:
+        for future in as_completed(futures):
+            write(futures[future], future.result())
+            # Release the result on the cluster at once: the data is in the store now.
+            del futures[future]
+    finally:
+        if futures:
+            client.cancel(list(futures))
+
+
+class _RateColumn(ProgressColumn):
+    """Points per second, from rich's running estimate."""
+
+    def render(self, task: Task) -> Text:
+        speed = task.speed
+        return Text("? points/s" if speed is None else f"{speed:,.0f} points/s")
+
+
+@contextmanager
+def _progress_bar(enabled: bool, total: int, completed: int) -> Iterator[Callable[[int], None]]:
+    """Yield ``advance(points)``; draws a rich progress bar on stderr when ``enabled``."""
+    if not enabled:
+        yield lambda points: None
+        return
+    bar = Progress(
+        TextColumn("sweep"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("points"),
+        _RateColumn(),
+        TimeElapsedColumn(),
+        TextColumn("ETA"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+    )
+    with bar:
+        task = bar.add_task("sweep", total=total, completed=completed)
+        yield lambda points: bar.advance(task, points)
