@@ -273,13 +273,43 @@ def _paper_table(report: PaperCheck) -> Table:
     return table
 
 
+def _write_report(case: Case, path: Path) -> None:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .report import REPORT_STEPS, build_report
+
+    with Progress(TextColumn("report: {task.description}"), BarColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True)) as bar:  # fmt: skip
+        task = bar.add_task("starting", total=len(REPORT_STEPS))
+
+        def advance(step: str) -> None:
+            bar.update(task, description=step, completed=REPORT_STEPS.index(step))
+
+        build_report(case, path, progress=advance)
+        bar.update(task, description="done", completed=len(REPORT_STEPS))
+
+
+@app.command()
+def report(
+    case: CaseArgument,
+    output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
+    overrides: SetOption = None,
+) -> None:
+    """Write one self-contained HTML report (works offline): case, equations, errata,
+    equilibria, response curve, bifurcation diagram, run-up, 3D view."""
+    loaded = _load_case_or_exit(case, overrides)
+    _write_report(loaded, output)
+    Console().print(f"wrote {output}")
+
+
 @app.command()
 def demo(
     out: Annotated[
-        Path | None, typer.Option("--out", help="Also write equations.json/.tex here.")
-    ] = None,
+        Path, typer.Option("--out", help="Directory for report.html, equations and equilibria.")
+    ] = Path("ballbalancer-demo"),
 ) -> None:
-    """Run the built-in reference case: parameters, derived equations, the paper checked."""
+    """Run the built-in reference case end to end: the paper checked, every equilibrium, the
+    residual vibration with and without the balancer, and the HTML report."""
     case = reference_case()
     console = Console()
     console.rule("ballbalancer demo: the reference case")
@@ -303,7 +333,7 @@ def demo(
     verdict = "all hold" if report.passed else "SOME FAILED"
     console.print(
         f"{len(report.checks)} exact identities, {verdict}, in {report.seconds:.2f} s. "
-        "Errata: docs/errata.md."
+        "Errata: src/ballbalancer/data/errata.md."
     )
     found = find_equilibria(case)
     wide = _wide_console()
@@ -317,12 +347,12 @@ def demo(
             f"{e.whirl_radius / without:.2e} of it; tilt {e.tilt * 1e3:.3g} mrad; balls at "
             + ", ".join(f"{math.degrees(b):.2f}°" for b in e.beta)
         )
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "equilibria.json").write_text(json.dumps(found.to_dict(), indent=1))
-        (out / "equations.json").write_text(json.dumps(model_to_json(model), indent=1))
-        (out / "equations.tex").write_text(model_to_latex(model) + "\n")
-        console.print(f"wrote equations.json, equations.tex and equilibria.json to {out}")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "equilibria.json").write_text(json.dumps(found.to_dict(), indent=1))
+    (out / "equations.json").write_text(json.dumps(model_to_json(model), indent=1))
+    (out / "equations.tex").write_text(model_to_latex(model) + "\n")
+    _write_report(case, out / "report.html")
+    console.print(f"wrote report.html, equations.json, equations.tex and equilibria.json to {out}")
     if not report.passed:
         raise typer.Exit(code=1)
 
@@ -510,3 +540,9 @@ def continue_command(
         console.print(f"status: {found.status.name} — {found.message} ({found.wall_time:.2f} s)")
     if not found.status.success:
         raise typer.Exit(code=1)
+
+
+# The sweep command lives in its own module (it pulls in Dask and Zarr only when run).
+from ._cli_sweep import register as _register_sweep  # noqa: E402
+
+_register_sweep(app)

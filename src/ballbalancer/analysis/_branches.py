@@ -140,6 +140,12 @@ class BranchSet:
             "message": self.message,
         }
 
+    def plot(self, ax=None, quantity: str = "whirl"):  # noqa: ANN001, ANN201 - matplotlib
+        """:func:`ballbalancer.plot.plot_bifurcation` of these branches."""
+        from ..plot import plot_bifurcation
+
+        return plot_bifurcation(self, ax, quantity)
+
     def to_xarray(self):  # noqa: ANN201 - xarray.Dataset (imported lazily)
         """Dataset with dims ``branch``, ``point`` (NaN-padded) and ``coordinate``."""
         import xarray as xr

@@ -101,6 +101,18 @@ class Equilibrium:
     def coordinate(self, name: str) -> float:
         return float(self.coordinates[ROTOR_COORDINATE_NAMES.index(name)])
 
+    def plot_balls(self, ax=None):  # noqa: ANN001, ANN201 - matplotlib objects
+        """:func:`ballbalancer.plot.plot_ball_positions` of this equilibrium."""
+        from ..plot import plot_ball_positions
+
+        return plot_ball_positions(self, ax)
+
+    def plot_characteristic_3d(self, case: Case, **kwargs):  # noqa: ANN003, ANN201 - plotly
+        """:func:`ballbalancer.plot.plot_characteristic_3d` at this equilibrium."""
+        from ..plot import plot_characteristic_3d
+
+        return plot_characteristic_3d(case, self.coordinates, **kwargs)
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract of ``ballbalancer equilibria --json`` for one equilibrium."""
         out: dict[str, Any] = {name: self.coordinate(name) for name in ROTOR_COORDINATE_NAMES}

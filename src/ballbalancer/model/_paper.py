@@ -5,7 +5,7 @@ values are the coordinates' symbols).  They are *not* used to compute anything: 
 derived from its definitions (``_newton_euler``, ``_lagrange``) and these transcriptions
 check it (tests, ``ballbalancer demo``, :func:`verify_paper`).
 
-Errata (see ``docs/errata.md``): Eq. (25), third component, has the wrong sign: the whole
+Errata (``ballbalancer/data/errata.md``): Eq. (25), third component, has the wrong sign: the whole
 printed entry must be negated (at γ = 0 the true value is ``−m_b ω² sin θ (R cos β cos θ +
 x_c)``; the printed one is its negative).  The first two components are right and (26)/(27)
 are unaffected because the z''' moment of Eq. (26) uses only them.

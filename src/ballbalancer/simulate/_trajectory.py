@@ -215,6 +215,18 @@ class Trajectory:
         return xr.Dataset(data, coords={"time": self.times, "ball": np.arange(1, n + 1)},
                           attrs=attrs)  # fmt: skip
 
+    def plot_time_history(self, axes=None):  # noqa: ANN001, ANN201 - matplotlib objects
+        """:func:`ballbalancer.plot.plot_time_history` of this run."""
+        from ..plot import plot_time_history
+
+        return plot_time_history(self, axes)
+
+    def plot_orbit(self, ax=None):  # noqa: ANN001, ANN201
+        """:func:`ballbalancer.plot.plot_orbit` of this run."""
+        from ..plot import plot_orbit
+
+        return plot_orbit(self, ax)
+
     def save(self, path: str | Path) -> Path:
         """Write :meth:`to_xarray` as NetCDF (NetCDF-3 64-bit via SciPy: no extra library)."""
         path = Path(path)

@@ -180,7 +180,7 @@ def parse_grid(spec: str, case: Case) -> GridAxis:
     --------
     >>> from ballbalancer import reference_case
     >>> axis = parse_grid("balancer.tilt=0 deg:4 deg:3", reference_case())
-    >>> axis.key, [round(v, 6) for v in axis.values]
+    >>> axis.key, [round(v, 6) for v in axis.values.tolist()]
     ('balancer.tilt', [0.0, 0.034907, 0.069813])
     >>> parse_grid("balancer.balls=2,3,4", reference_case()).values.tolist()
     [2, 3, 4]
@@ -237,7 +237,7 @@ def _parse_range(spec: str, key: str, body: str) -> np.ndarray:
         if not np.allclose(values, rounded, rtol=0.0, atol=1e-9):
             raise ValueError(
                 f"grid {spec!r}: {key} must be a whole number, but {count} values from "
-                f"{start!r} to {stop!r} include {values[np.argmax(values != rounded)]!r}"
+                f"{start!r} to {stop!r} include {float(values[np.argmax(values != rounded)])!r}"
             )
         values = rounded
     return values

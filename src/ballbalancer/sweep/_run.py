@@ -14,9 +14,8 @@ import itertools
 import math
 import os
 import time
-import uuid
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import ExitStack, contextmanager
+from contextlib import contextmanager
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -41,8 +40,15 @@ from .._case import Case
 from .._case_io import apply_overrides
 from .._status import RESULTS
 from ..analysis import MAP_FIELDS, summary_vector
+from ._dask import dask_client, run_on_dask
 from ._grid import GridAxis, check_axes
-from ._store import DEFAULT_CHUNK_POINTS, SweepStore, block_points, sweep_dataset
+from ._store import (
+    DEFAULT_CHUNK_POINTS,
+    SweepStore,
+    block_points,
+    check_chunk_points,
+    sweep_dataset,
+)
 
 __all__ = ["SweepResult", "compute_block", "run_sweep"]
 
@@ -174,6 +180,8 @@ def run_sweep(
     axes = tuple(axes)
     _check_grid(case, axes)
     mode, n_workers = _resolve_mode(workers, scheduler)
+    if chunk_points is not None:
+        check_chunk_points(chunk_points)
     path = Path(out)
     if path.exists():
         if not resume:
@@ -189,7 +197,8 @@ def run_sweep(
             f"no sweep store at {path} to resume; leave out --resume to start a new sweep"
         )
     else:
-        store = SweepStore.create(path, case, axes, chunk_points or DEFAULT_CHUNK_POINTS)
+        points = DEFAULT_CHUNK_POINTS if chunk_points is None else chunk_points
+        store = SweepStore.create(path, case, axes, points)
 
     pending = list(store.iter_pending())
     n_points = math.prod(store.shape)
@@ -216,8 +225,9 @@ def run_sweep(
             else:
                 # More workers than chunks would only cost start-up time.
                 size = None if n_workers is None else min(n_workers, len(pending))
-                with _dask_client(size, scheduler if mode == "external" else None) as client:
-                    _run_on_dask(client, store, axes, base, keys, pending, write)
+                with dask_client(size, scheduler if mode == "external" else None) as client:
+                    run_on_dask(client, compute_block, store, axes, base, keys, pending,
+                                write, local=mode == "local")  # fmt: skip
         except KeyboardInterrupt:
             interrupted = True
 
@@ -288,64 +298,6 @@ def _available_cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
-
-
-@contextmanager
-def _dask_client(n_workers: int | None, address: str | None) -> Iterator[Any]:
-    """A client of a new local cluster (closed on exit) or of the scheduler at ``address``."""
-    # Imported here: distributed takes ~0.5 s to import and serial runs do not need it.
-    from distributed import Client, LocalCluster
-
-    with ExitStack() as stack:
-        if address is None:
-            # One thread per process: the kernels hold the GIL for short stretches only, but
-            # processes keep every worker's numba and numpy state apart. No dashboard: it
-            # needs a free port and bokeh; start your own cluster and pass its address to
-            # watch one.
-            cluster = LocalCluster(
-                n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-            stack.callback(cluster.close)
-            client = Client(cluster)
-        else:
-            try:
-                client = Client(address, timeout="30s")
-            except (OSError, TimeoutError) as exc:
-                raise ConnectionError(
-                    f"cannot connect to the Dask scheduler at {address}: {exc}"
-                ) from None
-        stack.callback(client.close)
-        yield client
-
-
-def _run_on_dask(
-    client: Any,
-    store: SweepStore,
-    axes: Sequence[GridAxis],
-    base: dict[str, dict[str, Any]],
-    keys: tuple[str, ...],
-    pending: list[int],
-    write: Callable[[int, np.ndarray], None],
-) -> None:
-    """One task per pending chunk; write each as it finishes; cancel the rest on any exit."""
-    from distributed import as_completed
-
-    run = uuid.uuid4().hex[:12]
-    futures = {
-        client.submit(
-            compute_block, base, keys, store.block_values(index, axes),
-            key=f"ballbalancer-sweep-{run}-{index}", retries=0,
-        ): index
-        for index in pending
-    }  # fmt: skip
-    try:
-        for future in as_completed(futures):
-            write(futures[future], future.result())
-            # Release the result on the cluster at once: the data is in the store now.
-            del futures[future]
-    finally:
-        if futures:
-            client.cancel(list(futures))
 
 
 class _RateColumn(ProgressColumn):

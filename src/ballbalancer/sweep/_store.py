@@ -72,8 +72,7 @@ def chunk_shape(shape: Sequence[int], chunk_points: int) -> tuple[int, ...]:
     >>> chunk_shape((100, 100), 256), chunk_shape((6, 4), 5), chunk_shape((10000,), 256)
     ((2, 100), (1, 4), (256,))
     """
-    if isinstance(chunk_points, bool) or not isinstance(chunk_points, int) or chunk_points < 1:
-        raise ValueError(f"chunk_points must be a whole number >= 1, got {chunk_points!r}")
+    check_chunk_points(chunk_points)
     chunks = [1] * len(shape)
     room = chunk_points
     for axis in reversed(range(len(shape))):
@@ -84,6 +83,12 @@ def chunk_shape(shape: Sequence[int], chunk_points: int) -> tuple[int, ...]:
             chunks[axis] = max(1, room)
             break
     return tuple(chunks)
+
+
+def check_chunk_points(chunk_points: object) -> None:
+    """Raise ValueError unless ``chunk_points`` is a whole number >= 1."""
+    if isinstance(chunk_points, bool) or not isinstance(chunk_points, int) or chunk_points < 1:
+        raise ValueError(f"chunk_points must be a whole number >= 1, got {chunk_points!r}")
 
 
 def chunk_blocks(shape: Sequence[int], chunks: Sequence[int]) -> list[tuple[slice, ...]]:
@@ -302,7 +307,7 @@ class SweepStore:
 
 
 def _describe_values(values: np.ndarray, units: str) -> str:
-    values = np.asarray(values)
-    if values.size == 1:
+    values = np.asarray(values).tolist()
+    if len(values) == 1:
         return f"1 value {values[0]!r} {units}"
-    return f"{values.size} values {values[0]!r}..{values[-1]!r} {units}"
+    return f"{len(values)} values {values[0]!r}..{values[-1]!r} {units}"

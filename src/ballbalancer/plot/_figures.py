@@ -1,0 +1,198 @@
+"""Publication-quality matplotlib figures of the results (PNG and SVG via ``fig.savefig``).
+
+Each function takes a result and an optional ``ax`` (or axes) and returns the figure; no
+pyplot state is used (``matplotlib.figure.Figure`` directly), so they work headless.
+Axes carry their quantities with units.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    from ..analysis import BranchSet, Equilibrium
+    from ..simulate import Trajectory
+
+__all__ = [
+    "plot_ball_positions",
+    "plot_bifurcation",
+    "plot_orbit",
+    "plot_response",
+    "plot_stability_map",
+    "plot_time_history",
+]
+
+_STABLE = "#1f77b4"
+_UNSTABLE = "#d62728"
+_MARGINAL = "#ff7f0e"
+
+
+def _axes(ax: Axes | None, size: tuple[float, float] = (6.4, 4.2), **kw) -> tuple[Figure, Axes]:  # noqa: ANN003
+    if ax is not None:
+        return ax.figure, ax  # type: ignore[return-value]
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.add_subplot(**kw)
+
+
+def plot_response(curve, ax: Axes | None = None) -> Figure:  # noqa: ANN001 - xarray.Dataset
+    """Steady whirl vs speed with the balancer (least-vibrating stable state) and without
+    (the rotor alone, closed form), and the suppression ratio on a second axis."""
+    fig, ax = _axes(ax)
+    speed = curve["operation_speed"].values
+    ax.semilogy(
+        speed,
+        curve.whirl_without_balancer.values * 1e6,
+        color="0.4",
+        ls="--",
+        label="rotor alone (Jeffcott)",
+    )
+    ax.semilogy(
+        speed, curve.best_whirl.values * 1e6, color=_STABLE, lw=2, label="with ABB, stable state"
+    )
+    ax.set_xlabel("spin speed ω [rad/s]")
+    ax.set_ylabel("whirl radius of C [µm]")
+    ratio = ax.twinx()
+    ratio.semilogy(speed, curve.suppression.values, color="#2ca02c", lw=1, alpha=0.8)
+    ratio.set_ylabel("suppression ratio (with / without) [–]", color="#2ca02c")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title("Response versus speed")
+    return fig
+
+
+def plot_bifurcation(
+    branches: BranchSet, ax: Axes | None = None, quantity: str = "whirl"
+) -> Figure:
+    """Bifurcation diagram: whirl radius (or ``quantity="tilt"``) along every branch, stable
+    solid, unstable dashed; folds ▲, Hopf points ●, branch points ◆."""
+    fig, ax = _axes(ax)
+    scale, label = (1e6, "whirl radius [µm]") if quantity == "whirl" else (1e3, "tilt [mrad]")
+    for branch in branches.branches:
+        values = (branch.whirl_radius if quantity == "whirl" else branch.tilt) * scale
+        stable = np.array([s == "stable" for s in branch.stability])
+        for mask, style, colour in ((stable, "-", _STABLE), (~stable, "--", _UNSTABLE)):
+            shown = np.where(mask, values, np.nan)
+            ax.plot(branch.parameter, shown, ls=style, color=colour, lw=1.6)
+    markers = {"fold": ("^", "k"), "hopf": ("o", "#9467bd"), "branch_point": ("D", "#8c564b")}
+    for kind, (marker, colour) in markers.items():
+        points = [b for b in branches.bifurcations if b.type == kind]
+        if points:
+            q = np.array([p.state for p in points])
+            y = (
+                np.hypot(q[:, 0], q[:, 1])
+                if quantity == "whirl"
+                else np.arccos(np.cos(q[:, 3]) * np.cos(q[:, 4]))
+            ) * scale
+            ax.plot(
+                [p.parameter for p in points],
+                y,
+                ls="none",
+                marker=marker,
+                color=colour,
+                label=kind.replace("_", " "),
+            )
+    ax.plot([], [], "-", color=_STABLE, label="stable")
+    ax.plot([], [], "--", color=_UNSTABLE, label="unstable")
+    ax.set_yscale("log")
+    unit = "rad/s" if branches.parameter == "operation.speed" else "SI"
+    ax.set_xlabel(f"{branches.parameter} [{unit}]")
+    ax.set_ylabel(label)
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title("Branches of equilibria")
+    return fig
+
+
+def plot_stability_map(data, field: str = "best_whirl", ax: Axes | None = None) -> Figure:  # noqa: ANN001
+    """A two-parameter map of ``field`` (default: least stable whirl) with the boundary of the
+    region where a stable balanced state exists."""
+    fig, ax = _axes(ax)
+    y_dim, x_dim = data[field].dims
+    values = data[field].values
+    scale = 1e6 if data[field].attrs.get("units") == "m" else 1.0
+    unit = "µm" if scale == 1e6 else data[field].attrs.get("units", "")
+    mesh = ax.pcolormesh(
+        data[x_dim].values, data[y_dim].values, values * scale, shading="auto", cmap="viridis"
+    )
+    fig.colorbar(mesh, ax=ax, label=f"{field} [{unit}]")
+    balanced = data["balanced_stable_exists"].values
+    if 0 < balanced.sum() < balanced.size:
+        ax.contour(
+            data[x_dim].values,
+            data[y_dim].values,
+            balanced,
+            levels=[0.5],
+            colors="w",
+            linewidths=1.5,
+        )
+    ax.set_xlabel(f"{x_dim.replace('_', '.', 1)} [SI]")
+    ax.set_ylabel(f"{y_dim.replace('_', '.', 1)} [SI]")
+    ax.set_title("Stable balanced state: inside the white line")
+    return fig
+
+
+def plot_time_history(run: Trajectory, axes: np.ndarray | None = None) -> Figure:
+    """Whirl radius, tilt, axial displacement z_c and ball angles against time (4 panels)."""
+    if axes is None:
+        fig = Figure(figsize=(7.0, 7.0), layout="constrained")
+        axes = fig.subplots(4, 1, sharex=True)
+    else:
+        fig = axes[0].figure
+    q = run.states
+    n = run.n_balls
+    axes[0].plot(run.times, np.hypot(q[:, 0], q[:, 1]) * 1e6, color=_STABLE)
+    axes[0].set_ylabel("whirl [µm]")
+    axes[1].plot(
+        run.times,
+        np.arccos(np.clip(np.cos(q[:, 3]) * np.cos(q[:, 4]), -1, 1)) * 1e3,
+        color=_UNSTABLE,
+    )
+    axes[1].set_ylabel("tilt [mrad]")
+    axes[2].plot(run.times, q[:, 2] * 1e6, color="0.3")
+    axes[2].set_ylabel("z_c [µm]")
+    for i in range(n):
+        axes[3].plot(run.times, np.degrees(np.mod(q[:, 5 + i], 2 * math.pi)), label=f"β{i + 1}")
+    axes[3].set_ylabel("ball angle [deg]")
+    axes[3].set_xlabel("time [s]")
+    axes[3].legend(fontsize=8, ncol=n)
+    if not run.profile.is_constant:
+        speed = axes[0].twinx()
+        speed.plot(run.times, run.omega, color="0.6", lw=0.8)
+        speed.set_ylabel("ω [rad/s]", color="0.5")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title(f"Transient ({run.profile.describe()})")
+    return fig
+
+
+def plot_orbit(run: Trajectory, ax: Axes | None = None) -> Figure:
+    """The centre C's orbit in the fixed frame (X, Y), in µm."""
+    fig, ax = _axes(ax, (5.0, 5.0))
+    data = run.to_xarray()
+    ax.plot(data.X.values * 1e6, data.Y.values * 1e6, lw=0.6, color=_STABLE)
+    ax.plot(data.X.values[-1] * 1e6, data.Y.values[-1] * 1e6, "o", color=_UNSTABLE, label="end")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("X [µm]")
+    ax.set_ylabel("Y [µm]")
+    ax.set_title("Orbit of C, fixed frame")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Figure:
+    """Balls on the track (polar, angle β_i from the track axis x''')."""
+    fig, ax = _axes(ax, (4.5, 4.5), projection="polar")
+    betas = np.asarray(equilibrium.beta)
+    ax.plot(np.linspace(0, 2 * math.pi, 200), np.ones(200), color="0.6", lw=1)
+    colour = {"stable": _STABLE, "unstable": _UNSTABLE}.get(equilibrium.stability.label, _MARGINAL)
+    ax.plot(betas, np.ones_like(betas), "o", ms=12, color=colour, label="balls")
+    ax.set_rticks([])
+    ax.set_rlim(0, 1.2)
+    ax.set_title(f"Ball positions on the track [deg] ({equilibrium.stability.label})", fontsize=9)
+    return fig

@@ -1,0 +1,232 @@
+"""``ballbalancer report``: one self-contained HTML file that works offline.
+
+Everything is inlined — figures as SVG, the 3D view with the plotly.js bundle, styles — and
+the page makes no network request.  Sections: the case with units, the equations (the
+paper's Appendix 13a–f rendered by matplotlib's mathtext), the errata, every equilibrium
+with stability and d_i, the response curve, the bifurcation diagram, a run-up transient,
+the ball positions and the 3D view of the geometric characteristic.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import math
+from collections.abc import Callable
+from dataclasses import fields
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+from matplotlib.figure import Figure
+
+from .. import __version__
+from .._case import Case
+from .._sections import SECTIONS
+from .._units import DIMENSIONS
+from ..analysis import continuation, find_equilibria, response_curve
+from ..model import _paper as paper
+from ..model import symbols_for
+from ..plot import (
+    plot_ball_positions,
+    plot_bifurcation,
+    plot_characteristic_3d,
+    plot_orbit,
+    plot_response,
+    plot_time_history,
+)
+from ..simulate import IntegratorOptions, SpeedProfile, simulate
+
+__all__ = ["REPORT_STEPS", "build_report"]
+
+REPORT_STEPS = (
+    "equations",
+    "equilibria",
+    "response curve",
+    "continuation",
+    "run-up transient",
+    "3D view",
+    "writing",
+)
+
+_STYLE = """
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;
+margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+table{border-collapse:collapse;font-size:.9em;margin:.5em 0}
+td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}
+td:first-child,th:first-child{text-align:left}.eq{overflow-x:auto;margin:.4em 0}
+.figure{margin:1em 0}.figure svg{max-width:100%;height:auto}.note{color:#555;font-size:.9em}
+.stable{color:#1f77b4;font-weight:600}.unstable{color:#d62728}.marginal{color:#ff7f0e}
+"""
+
+
+def _svg(fig: Figure) -> str:
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg")
+    text = buffer.getvalue()
+    return text[text.index("<svg") :]
+
+
+def _equation_svg(label: str, expression: sp.Expr) -> str:
+    latex = sp.latex(sp.Eq(expression, 0), symbol_names={})
+    fig = Figure(figsize=(0.1, 0.1))
+    fig.text(0, 0, f"({label})  ${latex}$", fontsize=11)
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg", bbox_inches="tight", pad_inches=0.05)
+    text = buffer.getvalue()
+    return text[text.index("<svg") :]
+
+
+def _case_table(case: Case) -> str:
+    rows = []
+    for name, cls in SECTIONS.items():
+        section = getattr(case, name)
+        for f in fields(cls):
+            dimension = f.metadata.get("dimension")
+            unit = DIMENSIONS[dimension].label if dimension else ""
+            value = getattr(section, f.name)
+            shown = f"{value:.6g}" if isinstance(value, float) else html.escape(str(value))
+            rows.append(f"<tr><td>[{name}] {f.name}</td><td>{shown}</td><td>{unit}</td></tr>")
+    return (
+        "<table><tr><th>parameter</th><th>value (SI)</th><th>unit</th></tr>"
+        + "".join(rows)
+        + "</table>"
+    )
+
+
+def _markdown_table(text: str) -> str:
+    """The errata file's Markdown table as HTML (its only structure: a heading, a table)."""
+    lines = [ln for ln in text.splitlines() if ln.startswith("|")]
+    rows = [
+        [html.escape(c.strip()).replace("`", "") for c in ln.strip("|").split("|")]
+        for ln in lines
+        if not set(ln) <= set("|- ")
+    ]
+    head, body = rows[0], rows[1:]
+    out = "<table><tr>" + "".join(f"<th>{c}</th>" for c in head) + "</tr>"
+    for row in body:
+        out += "<tr>" + "".join(f"<td style='text-align:left'>{c}</td>" for c in row) + "</tr>"
+    return out + "</table>"
+
+
+def _equilibria_table(found) -> str:  # noqa: ANN001 - EquilibriumSet
+    rows = []
+    for k, e in enumerate(found.equilibria, 1):
+        label = e.stability.label
+        rows.append(
+            f"<tr><td>{k}</td><td class='{label}'>{label}</td><td>{e.stability.max_real:.4g}</td>"
+            f"<td>{e.whirl_radius * 1e6:.4g}</td><td>{e.tilt * 1e3:.4g}</td>"
+            f"<td>{', '.join(f'{math.degrees(b):.2f}' for b in e.beta)}</td>"
+            f"<td>{', '.join(f'{d:.1e}' for d in e.d)}</td><td>{e.residual:.1e}</td>"
+            f"<td>{'balanced' if e.balanced else ''}"
+            f"{' degenerate' if e.degenerate else ''}</td></tr>"
+        )
+    return (
+        "<table><tr><th>#</th><th>stability</th><th>max Re λ [1/s]</th><th>whirl [µm]</th>"
+        "<th>tilt [mrad]</th><th>β [deg]</th><th>d_i [m]</th><th>residual</th><th>flags</th>"
+        "</tr>" + "".join(rows) + "</table>"
+    )
+
+
+def build_report(
+    case: Case, path: str | Path, *, progress: Callable[[str], None] | None = None
+) -> Path:
+    """Compute everything and write the self-contained HTML report to ``path``.
+
+    ``progress(step)`` is called before each step of :data:`REPORT_STEPS`.
+    """
+
+    def step(name: str) -> None:
+        if progress:
+            progress(name)
+
+    frame = case.support.torsional_damping_frame
+    omega_c = case.critical_speed
+    step("equations")
+    s = symbols_for(case.n_balls)
+    appendix = paper.appendix_13(s)
+    labels = ["13a", "13b", "13c", "13d", "13e"] + [
+        f"13f, i = {i + 1}" for i in range(case.n_balls)
+    ]
+    equations = "".join(
+        f"<div class='eq'>{_equation_svg(lab, e)}</div>"
+        for lab, e in zip(labels, appendix, strict=True)
+    )
+    errata = _markdown_table((files("ballbalancer") / "data" / "errata.md").read_text())
+
+    step("equilibria")
+    found = find_equilibria(case)
+    stable = min(found.stable, key=lambda e: e.whirl_radius) if found.stable else None
+
+    step("response curve")
+    curve = response_curve(case, np.linspace(0.3 * omega_c, 5.0 * omega_c, 160))
+
+    step("continuation")
+    branches = continuation(case, "operation.speed", 0.3 * omega_c, 5.0 * omega_c)
+
+    step("run-up transient")
+    ramp = SpeedProfile.ramp(0.3 * omega_c, case.operation.speed, 10.0)
+    run = simulate(case, 30.0, profile=ramp, samples=1501, options=IntegratorOptions(rtol=1e-8))
+
+    step("3D view")
+    shown = stable if stable is not None else (found.equilibria[0] if found.equilibria else None)
+    if shown is not None:
+        view = plot_characteristic_3d(case, shown.coordinates, exaggerate=1.0)
+        view_html = view.to_html(
+            full_html=False, include_plotlyjs=True, div_id="view3d", config={"displaylogo": False}
+        )
+        balls = _svg(plot_ball_positions(shown))
+    else:
+        view_html = "<p>No equilibrium: nothing to show.</p>"
+        balls = ""
+
+    step("writing")
+    bifurcations = "".join(
+        f"<li>{b.type.replace('_', ' ')} at ω = {b.parameter:.8g} rad/s "
+        f"({b.parameter / omega_c:.5g} ω_c), branch {b.branch}</li>"
+        for b in branches.bifurcations
+    )
+    without = curve.whirl_without_balancer.sel(
+        operation_speed=case.operation.speed, method="nearest"
+    ).item()
+    summary = (
+        f"The stable state whirls at {stable.whirl_radius * 1e6:.4g} µm (tilt "
+        f"{stable.tilt * 1e3:.4g} mrad) against {without * 1e6:.4g} µm for the rotor "
+        f"alone: {stable.whirl_radius / without:.2e} of it."
+        if stable
+        else "No stable equilibrium at this speed."
+    )
+    page = f"""<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
+<title>ballbalancer report</title><style>{_STYLE}</style></head><body>
+<h1>Rotor with a skew-mounted automatic ball balancer</h1>
+<p class="note">ballbalancer {__version__}; torsional damping frame: <b>{frame}</b>
+({
+        "c_T on the rotating-frame tilt rates, as the paper"
+        if frame == "rotating"
+        else "dampers fixed to the frame"
+    }); ω_c = sqrt(k/M) = {omega_c:.6g} rad/s.</p>
+<h2>Case</h2>{_case_table(case)}
+<h2>Equations</h2><p>Steady-state equations of the paper's Appendix (13a–f) — proved equal to
+both derivations of this package (Newton–Euler, Euler–Lagrange) by exact symbolic identity.</p>
+{equations}
+<h2>Errata</h2>{errata}
+<h2>Equilibria</h2><p>{html.escape(found.message)}. {summary}</p>{_equilibria_table(found)}
+<div class="figure" id="fig-balls">{balls}</div>
+<h2>Response versus speed</h2><div class="figure" id="fig-response">{
+        _svg(plot_response(curve))
+    }</div>
+<h2>Bifurcation diagram</h2><p>{html.escape(branches.message)}</p><ul>{bifurcations}</ul>
+<div class="figure" id="fig-bifurcation">{_svg(plot_bifurcation(branches))}</div>
+<h2>Run-up transient</h2><p>{html.escape(run.profile.describe())}, then constant;
+{html.escape(run.message)}.</p>
+<div class="figure" id="fig-transient">{_svg(plot_time_history(run))}</div>
+<div class="figure" id="fig-orbit">{_svg(plot_orbit(run))}</div>
+<h2>Geometric characteristic (3D)</h2><p>At the stable equilibrium: the perpendicular from
+each ball to the spin axis meets the track's central axis (d_i = 0, Eqs. 28–33). Drag to
+rotate, scroll to zoom.</p><div class="figure" id="fig-3d">{view_html}</div>
+</body></html>"""
+    path = Path(path)
+    path.write_text(page, encoding="utf-8")
+    return path

@@ -1,0 +1,158 @@
+"""The HTML report in headless Chromium, offline, and the matplotlib figures."""
+
+import io
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from PIL import Image
+
+from ballbalancer import (
+    continuation,
+    find_equilibria,
+    reference_case,
+    response_curve,
+    simulate,
+    stability_map,
+)
+from ballbalancer.plot import (
+    characteristic_geometry,
+    plot_ball_positions,
+    plot_bifurcation,
+    plot_orbit,
+    plot_response,
+    plot_stability_map,
+    plot_time_history,
+)
+from ballbalancer.report import build_report
+
+CASE = reference_case()
+OUTPUT = Path(__file__).resolve().parent.parent / "test-output"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def _not_blank(png: bytes, minimum_std: float = 8.0) -> bool:
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
+    return pixels.std() > minimum_std and (pixels < 200).mean() > 0.005
+
+
+def _render(fig: Figure) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    return buffer.getvalue()
+
+
+def _labels_have_units(fig: Figure) -> None:
+    for ax in fig.axes:
+        for label in (ax.get_xlabel(), ax.get_ylabel()):
+            if label:
+                assert "[" in label and "]" in label, label
+
+
+@pytest.fixture(scope="module")
+def results():
+    omega_c = CASE.critical_speed
+    return {
+        "equilibria": find_equilibria(CASE),
+        "curve": response_curve(CASE, np.linspace(0.5, 4, 30) * omega_c),
+        "branches": continuation(CASE, "operation.speed", 0.5 * omega_c, 4 * omega_c),
+        "run": simulate(CASE, 5.0, samples=501),
+        "map": stability_map(
+            CASE,
+            ("operation.speed", np.linspace(0.8, 3, 8) * omega_c),
+            ("balancer.tilt", np.radians(np.linspace(0, 5, 5))),
+        ),
+    }
+
+
+def test_matplotlib_figures_are_drawn_with_units(results) -> None:
+    figures = [
+        plot_response(results["curve"]),
+        plot_bifurcation(results["branches"]),
+        plot_stability_map(results["map"]),
+        plot_time_history(results["run"]),
+        plot_orbit(results["run"]),
+        plot_ball_positions(results["equilibria"].stable[0]),
+    ]
+    OUTPUT.mkdir(exist_ok=True)
+    for k, fig in enumerate(figures):
+        png = _render(fig)
+        assert _not_blank(png), k
+        _labels_have_units(fig)
+        buffer = io.StringIO()
+        fig.savefig(buffer, format="svg")
+        assert buffer.getvalue().count("<path") > 10
+        (OUTPUT / f"figure-{k}.png").write_bytes(png)
+    # drawing on a given axes returns that axes' figure
+    host = Figure()
+    ax = host.add_subplot()
+    assert plot_response(results["curve"], ax=ax) is host
+
+
+def test_geometry_of_the_3d_view_is_the_characteristic(results) -> None:
+    """The drawn perpendiculars really meet the drawn track axis (d_i = 0)."""
+    stable = results["equilibria"].stable[0]
+    geometry = characteristic_geometry(CASE, stable.coordinates)
+    assert np.all(geometry["distances"] < 1e-12)
+    # away from equilibrium they miss it
+    moved = stable.coordinates.copy()
+    moved[5] += 0.3
+    assert characteristic_geometry(CASE, moved)["distances"][0] > 1e-6
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None, reason="Debian's chromium is not installed (.ci/run installs it)"
+)
+def test_report_renders_offline_in_headless_chromium(tmp_path) -> None:
+    from playwright.sync_api import sync_playwright
+
+    path = build_report(CASE, tmp_path / "report.html")
+    console, failed, requested = [], [], []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path=CHROMIUM,
+            args=[
+                "--no-sandbox",
+                "--disable-gpu",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+            ],
+        )
+        context = browser.new_context(offline=True, viewport={"width": 1200, "height": 900})
+        page = context.new_page()
+        page.on("console", lambda m: console.append(m) if m.type == "error" else None)
+        page.on("pageerror", lambda e: console.append(e))
+        page.on("requestfailed", lambda r: failed.append(r.url))
+        page.on("request", lambda r: requested.append(r.url))
+        page.goto(path.as_uri())
+        page.wait_for_selector("#view3d .gl-container canvas", timeout=30000)
+        page.wait_for_timeout(1500)
+        OUTPUT.mkdir(exist_ok=True)
+        page.screenshot(path=str(OUTPUT / "report.png"), full_page=True)
+        shots = {}
+        for name in (
+            "fig-response",
+            "fig-bifurcation",
+            "fig-transient",
+            "fig-orbit",
+            "fig-balls",
+            "fig-3d",
+        ):
+            element = page.locator(f"#{name}")
+            element.scroll_into_view_if_needed()
+            shots[name] = element.screenshot()
+            (OUTPUT / f"report-{name}.png").write_bytes(shots[name])
+        equations = page.locator(".eq svg").count()
+        browser.close()
+    assert not console, [str(c) for c in console]
+    assert not failed, failed
+    assert all(url.startswith("file://") for url in requested), requested
+    assert equations == 5 + CASE.n_balls
+    for name, png in shots.items():
+        assert _not_blank(png), name
