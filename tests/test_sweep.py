@@ -33,14 +33,17 @@ from ballbalancer.sweep import (
 from ballbalancer.sweep._store import block_points, chunk_blocks
 
 # The CLI module may not register the command yet; register() adds it once only.
+_IN_CLI = any(info.name == "sweep" for info in app.registered_commands)
 register(app)
 runner = CliRunner()
 
-# `python -m ballbalancer`, with the sweep command registered even where cli.py does not yet.
+# `python -m ballbalancer`, or where cli.py does not register the command yet, the same with
+# the command registered first.
 LAUNCHER = (
     "from ballbalancer.cli import app, main; from ballbalancer._cli_sweep import register; "
     "register(app); main()"
 )
+COMMAND = [sys.executable, "-m", "ballbalancer"] if _IN_CLI else [sys.executable, "-c", LAUNCHER]
 FIELDS = [f.name for f in MAP_FIELDS]
 SPEED = "operation.speed=100:500:6"
 TILT = "balancer.tilt=0 deg:3 deg:4"
@@ -416,7 +419,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path: Path, case_fi
     out = tmp_path / "killed.zarr"
     args = ["sweep", str(case_file), "--grid", speed, "--grid", tilt, "--out", str(out),
             "--workers", "0", "--chunk-points", str(chunk), "--no-progress"]  # fmt: skip
-    proc = subprocess.Popen([sys.executable, "-c", LAUNCHER, *args], env=dict(os.environ),
+    proc = subprocess.Popen([*COMMAND, *args], env=dict(os.environ),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
     total = 8000
     try:

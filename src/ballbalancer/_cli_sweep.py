@@ -12,6 +12,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from ._cli_options import CaseArgument, SetOption
 from ._status import RESULTS
 
 __all__ = ["EXIT_INTERRUPTED", "register"]
@@ -35,9 +36,7 @@ def register(app: typer.Typer) -> None:
 
 
 def sweep(
-    case: Annotated[
-        Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
-    ],
+    case: CaseArgument,
     grid: Annotated[
         list[str],
         typer.Option(
@@ -88,15 +87,7 @@ def sweep(
             show_default=False,
         ),
     ] = None,
-    overrides: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--set",
-            metavar="SECTION.KEY=VALUE",
-            help="Override a case parameter, e.g. --set balancer.tilt='2 deg'. Repeatable.",
-            show_default=False,
-        ),
-    ] = None,
+    overrides: SetOption = None,
     progress: Annotated[
         bool, typer.Option("--progress/--no-progress", help="Show a progress bar on stderr.")
     ] = True,

@@ -24,6 +24,7 @@ from rich.table import Table
 
 from . import __version__
 from ._case import Case
+from ._cli_options import CaseArgument, SetOption
 from ._cli_values import parse_initial, parse_parameter_value, parse_ramp
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
@@ -62,19 +63,6 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_show_locals=False,
 )
-
-CaseArgument = Annotated[
-    Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
-]
-SetOption = Annotated[
-    list[str] | None,
-    typer.Option(
-        "--set",
-        metavar="SECTION.KEY=VALUE",
-        help="Override a case parameter, e.g. --set balancer.tilt='2 deg'. Repeatable.",
-        show_default=False,
-    ),
-]
 
 
 def _show_version(value: bool) -> None:

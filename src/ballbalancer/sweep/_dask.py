@@ -47,6 +47,8 @@ def dask_client(n_workers: int | None, address: str | None) -> Iterator[Any]:
                 )
             stack.callback(cluster.close)
             client = Client(cluster)
+            stack.callback(client.close)
+            stack.callback(_quiet_shutdown, client)  # runs first: callbacks run last-in first-out
         else:
             try:
                 # Waits up to dask's distributed.comm.timeouts.connect (30 s by default).
@@ -55,8 +57,26 @@ def dask_client(n_workers: int | None, address: str | None) -> Iterator[Any]:
                 raise ConnectionError(
                     f"cannot connect to the Dask scheduler at {address}: {exc}"
                 ) from None
-        stack.callback(client.close)
+            stack.callback(client.close)
         yield client
+
+
+def _quiet_worker_logs() -> None:
+    """Raise the level of this worker's ``distributed`` logger to CRITICAL (run on workers)."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+
+
+def _quiet_shutdown(client: Any) -> None:
+    """Silence the local workers before the cluster closes.
+
+    A worker whose heartbeat is in flight while the scheduler closes logs a connection error
+    with a full traceback; at shutdown nothing is wrong, so it should not alarm anyone. Task
+    errors do not depend on worker logs: they are raised in the driver by ``result()``.
+    """
+    try:
+        client.run(_quiet_worker_logs, on_error="ignore")
+    except Exception:  # best effort: the cluster must be closed regardless
+        logging.getLogger(__name__).debug("could not silence the workers", exc_info=True)
 
 
 @contextmanager
@@ -66,7 +86,8 @@ def sigint_ignored() -> Iterator[None]:
     Ctrl-C signals the whole foreground process group. The driver alone should handle it
     (cancel, close the cluster, keep the store resumable); workers that also got it would die
     mid-task and print a KeyboardInterrupt traceback each. A child started with SIGINT ignored
-    keeps it ignored (Python installs its handler only over the default one).
+    keeps it ignored (Python installs its handler only over the default one). The price: a
+    Ctrl-C during the second or two of cluster start-up is lost, and must be pressed again.
     """
     if threading.current_thread() is not threading.main_thread():
         yield  # signal handlers can only be changed in the main thread

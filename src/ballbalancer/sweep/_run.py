@@ -218,7 +218,7 @@ def run_sweep(
     with _progress_bar(progress, n_points, n_skipped) as advance:
         try:
             if not pending:
-                pass
+                pass  # a finished store resumed: nothing to compute, no cluster to start
             elif mode == "serial":
                 for index in pending:
                     write(index, compute_block(base, keys, store.block_values(index, axes)))
