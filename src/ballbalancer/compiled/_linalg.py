@@ -50,17 +50,14 @@ def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: n
 
 
 @numba.njit(cache=True, nogil=True)
-def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> float:
-    """Solve ``matrix @ out = rhs`` by LU with partial pivoting (``matrix`` is not modified).
-
-    Returns the ratio of the smallest to the largest pivot magnitude (0.0 if a pivot is
-    exactly zero, when ``out`` is undefined) — a cheap singularity indicator.
-    """
-    n = matrix.shape[0]
+def _lu_factor(work: np.ndarray, order: np.ndarray) -> tuple[float, float]:
+    """LU with partial pivoting of ``work`` in place (multipliers below the diagonal), the
+    row order in ``order``.  Returns (smallest/largest pivot magnitude, sign of det); the
+    ratio is 0.0 if a pivot is exactly zero."""
+    n = work.shape[0]
     for i in range(n):
-        out[i] = rhs[i]
-        for j in range(n):
-            work[i, j] = matrix[i, j]
+        order[i] = i
+    sign = 1.0
     smallest = np.inf
     largest = 0.0
     for k in range(n):
@@ -71,25 +68,54 @@ def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndar
                 best = abs(work[i, k])
                 pivot = i
         if best == 0.0:
-            return 0.0
+            return 0.0, 0.0
         smallest = min(smallest, best)
         largest = max(largest, best)
         if pivot != k:
+            sign = -sign
+            order[k], order[pivot] = order[pivot], order[k]
             for j in range(n):
                 work[k, j], work[pivot, j] = work[pivot, j], work[k, j]
-            out[k], out[pivot] = out[pivot], out[k]
+        if work[k, k] < 0.0:
+            sign = -sign
         for i in range(k + 1, n):
             factor = work[i, k] / work[k, k]
             work[i, k] = factor
             for j in range(k + 1, n):
                 work[i, j] -= factor * work[k, j]
-            out[i] -= factor * out[k]
+    return smallest / largest, sign
+
+
+@numba.njit(cache=True, nogil=True)
+def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> float:
+    """Solve ``matrix @ out = rhs`` by LU with partial pivoting (``matrix`` is not modified;
+    ``out`` may be ``rhs``).
+
+    Returns the ratio of the smallest to the largest pivot magnitude (0.0 if a pivot is
+    exactly zero, when ``out`` is undefined) — a cheap singularity indicator.
+    """
+    n = matrix.shape[0]
+    for i in range(n):
+        for j in range(n):
+            work[i, j] = matrix[i, j]
+    order = np.empty(n, dtype=np.int64)
+    ratio, _ = _lu_factor(work, order)
+    if ratio == 0.0:
+        return 0.0
+    permuted = np.empty(n)
+    for i in range(n):
+        permuted[i] = rhs[order[i]]
+    for i in range(n):
+        s = permuted[i]
+        for j in range(i):
+            s -= work[i, j] * out[j]
+        out[i] = s
     for i in range(n - 1, -1, -1):
         s = out[i]
         for j in range(i + 1, n):
             s -= work[i, j] * out[j]
         out[i] = s / work[i, i]
-    return smallest / largest
+    return ratio
 
 
 @numba.njit(cache=True, nogil=True)
@@ -99,24 +125,4 @@ def lu_determinant_sign(matrix: np.ndarray, work: np.ndarray) -> float:
     for i in range(n):
         for j in range(n):
             work[i, j] = matrix[i, j]
-    sign = 1.0
-    for k in range(n):
-        pivot = k
-        best = abs(work[k, k])
-        for i in range(k + 1, n):
-            if abs(work[i, k]) > best:
-                best = abs(work[i, k])
-                pivot = i
-        if best == 0.0:
-            return 0.0
-        if pivot != k:
-            sign = -sign
-            for j in range(n):
-                work[k, j], work[pivot, j] = work[pivot, j], work[k, j]
-        if work[k, k] < 0.0:
-            sign = -sign
-        for i in range(k + 1, n):
-            factor = work[i, k] / work[k, k]
-            for j in range(k + 1, n):
-                work[i, j] -= factor * work[k, j]
-    return sign
+    return _lu_factor(work, np.empty(n, dtype=np.int64))[1]
