@@ -81,7 +81,7 @@ def main() -> None:
     case = reference_case()
     print(f"reference case, n = {case.n_balls}; machine: {os.cpu_count()} cores, "
           f"{sys.version.split()[0]}; {options.workers} Dask workers; load average "
-          f"{os.getloadavg()[0]:.2f} at start (other work on the machine skews every time)")  # fmt: skip
+          f"{os.getloadavg()[0]:.2f} at start (other work skews every time)")  # fmt: skip
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
