@@ -57,8 +57,6 @@ class _Tracer:
         self.params = case.parameter_vector()
         self.lo, self.hi = min(start, stop), max(start, stop)
         self.lam_scale = max(abs(start), abs(stop))
-        extreme = self.params.copy()
-        extreme[self.index] = self.lam_scale
         scales = scales_of(case)
         self.var_scale = scales.variable
         if key == "operation.speed":  # the equations scale with ω²
@@ -233,10 +231,11 @@ def continuation(
     bifurcations: list[Bifurcation] = []
     for lam in np.linspace(tracer.lo, tracer.hi, options.seeds):
         seeds = find_equilibria(case.with_overrides({parameter: float(lam)}))
+        # where the branches traced so far cross this λ; extended as branches are added
+        known = [c for z in traced for c in _crossings(tracer, z, float(lam))]
         for seed in seeds.equilibria:
             if seed.degenerate:
                 continue  # continua and capacity limits have no unique tangent
-            known = [c for z in traced for c in _crossings(tracer, z, float(lam))]
             if known and _distances(np.array(known), seed.coordinates, tracer.scales).min() < 1e-6:
                 continue
             z0 = tracer.scaled(seed.coordinates, float(lam))
@@ -249,6 +248,7 @@ def continuation(
             # steps[k]: arclength from point k to k + 1 (trace stores the step *into* a point)
             steps = np.concatenate([back[3][1:][::-1], ahead[3][1:], [0.0]])
             traced.append(z)
+            known += _crossings(tracer, z, float(lam))
             spectra = tracer.spectra(z)
             labels = [classify(s) for s in spectra]
             index = len(branches)

@@ -325,19 +325,29 @@ def _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local
 
 
 @numba.njit(cache=True, nogil=True)
+def _continuation_scratch(p):
+    """Scratch of the corrector and the tangent: p copy, E, ∂E/∂q, ∂E/∂p, the bordered
+    matrix, two (5+n+1)-vectors and LU workspace."""
+    n = SIZE
+    return (
+        np.empty(p.shape[0]),
+        np.empty(n),
+        np.empty((n, n)),
+        np.empty((n, p.shape[0])),
+        np.empty((n + 1, n + 1)),
+        np.empty(n + 1),
+        np.empty(n + 1),
+        np.empty((n + 1, n + 1)),
+    )
+
+
+@numba.njit(cache=True, nogil=True)
 def corrector(z, z_pred, direction, p, lam_index, var_scale, lam_scale, res_scale, tol,
               max_iter):  # fmt: skip
     """Newton on [E(z) = 0, direction·(z − z_pred) = 0] from z (in place): the
     pseudo-arclength corrector (``direction`` = e_λ fixes λ).  Returns (ok, iterations)."""
     n = SIZE
-    local = np.empty(p.shape[0])
-    values = np.empty(n)
-    jac = np.empty((n, n))
-    pjac = np.empty((n, p.shape[0]))
-    matrix = np.empty((n + 1, n + 1))
-    residual_vec = np.empty(n + 1)
-    step = np.empty(n + 1)
-    work = np.empty((n + 1, n + 1))
+    local, values, jac, pjac, matrix, residual_vec, step, work = _continuation_scratch(p)
     for iteration in range(max_iter + 1):
         _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local, values,
                              jac, pjac, matrix)  # fmt: skip
@@ -365,13 +375,8 @@ def tangent(z, reference, p, lam_index, var_scale, lam_scale, res_scale, out):
     """Unit tangent of the branch at z, oriented along ``reference``; returns
     sign det [[∂E/∂x, ∂E/∂λ], [tᵀ]] (its change marks a branch point)."""
     n = SIZE
-    local = np.empty(p.shape[0])
-    values = np.empty(n)
-    jac = np.empty((n, n))
-    pjac = np.empty((n, p.shape[0]))
-    matrix = np.empty((n + 1, n + 1))
-    rhs_vec = np.zeros(n + 1)
-    work = np.empty((n + 1, n + 1))
+    local, values, jac, pjac, matrix, rhs_vec, _, work = _continuation_scratch(p)
+    rhs_vec[:] = 0.0
     _continuation_matrix(z, p, lam_index, var_scale, lam_scale, res_scale, local, values, jac,
                          pjac, matrix)  # fmt: skip
     for i in range(n + 1):

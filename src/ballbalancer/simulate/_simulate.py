@@ -19,6 +19,7 @@ import scipy.integrate
 from .._case import Case
 from .._names import ROTOR_COORDINATE_NAMES
 from .._status import RESULTS
+from ..analysis._scales import scales_of
 from ..compiled import CompiledModel, compile_model
 from ._profile import SpeedProfile
 from ._trajectory import IntegratorOptions, Trajectory
@@ -80,8 +81,7 @@ def initial_state(
 
 def _scales(case: Case, omega: float) -> np.ndarray:
     n = case.n_balls
-    r, b = case.rotor, case.balancer
-    length = (r.mass * r.eccentricity + n * b.ball_mass * b.track_radius) / case.total_mass
+    length = scales_of(case).length
     return np.array([length] * 3 + [1.0] * (2 + n) + [length * omega] * 3 + [omega] * (2 + n))
 
 
