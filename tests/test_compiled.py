@@ -6,6 +6,14 @@ import sympy as sp
 
 from ballbalancer import reference_case
 from ballbalancer.compiled import compile_model
+from ballbalancer.compiled._assemble import (
+    FRAMES,
+    PARTS,
+    SHIPPED_BALLS,
+    model_key,
+    recorded_key,
+    shipped_path,
+)
 from ballbalancer.compiled._model import _source_hash, kernel_cache_dir
 from ballbalancer.model import PARAMETER_NAMES, characteristic_distance, derive
 from helpers import SEED, numeric_model, random_parameters, random_state
@@ -127,7 +135,7 @@ def test_kernel_cache_is_keyed_and_reused(tmp_path, monkeypatch) -> None:
     assert _source_hash() in model.path.name
     assert compile_model(2) is model  # in-process cache
     source = model.path.read_text()
-    assert "Do not edit" in source and "def equilibrium(q, p, E, J)" in source
+    assert "Do not edit" in source and "def equilibrium_py(q, p, E, J)" in source
     monkeypatch.setenv("BALLBALANCER_CACHE_DIR", str(tmp_path))
     assert kernel_cache_dir() == tmp_path
 
@@ -137,3 +145,57 @@ def test_invalid_requests() -> None:
         compile_model(0)
     with pytest.raises(ValueError, match="torsional_damping_frame = 'inertial'"):
         compile_model(2, "inertial")
+
+
+def test_shipped_kernels_are_current() -> None:
+    """Every shipped kernels file was generated from the present model and generator
+    (else: ``python -m ballbalancer.compiled._codegen``); stale ones would be ignored."""
+    for n_balls in SHIPPED_BALLS:
+        for frame in FRAMES:
+            for part in PARTS:
+                path = shipped_path(n_balls, frame, part)
+                assert path.exists(), path
+                assert recorded_key(path.read_text()) == model_key(), f"{path.name} is stale"
+
+
+def _kernel_functions(text: str) -> dict:
+    namespace: dict = {}
+    exec(compile(text, "<kernels>", "exec"), namespace)
+    return {name: f for name, f in namespace.items() if name.endswith("_py")}
+
+
+def _check_shipped_equal_derived(n_balls: int, frame: str, part: str, rng) -> None:
+    from ballbalancer.compiled._codegen import kernel_sources
+
+    shipped = _kernel_functions(shipped_path(n_balls, frame, part).read_text())
+    derived = _kernel_functions(kernel_sources(n_balls, frame, part))
+    assert shipped.keys() == derived.keys()
+    size = 5 + n_balls
+    shapes = {"M": (size, size), "f": (size,), "E": (size,), "J": (size, size), "Jp": (size, 17),
+              "G": (size, size), "numerator": (n_balls,), "norm_sq": (n_balls,),
+              "Jq": (size, size), "Ju": (size, size), "tau": (1,)}  # fmt: skip
+    for name, function in shipped.items():
+        q, u = random_state(rng, n_balls)
+        inputs = {"q": q, "u": u, "a": rng.normal(0, 100, size), "p": random_parameters(rng),
+                  "omega_d": float(rng.normal(0, 50))}  # fmt: skip
+        args = function.__code__.co_varnames[: function.__code__.co_argcount]
+        ours = [inputs[a] if a in inputs else np.full(shapes[a], np.nan) for a in args]
+        fresh = [v.copy() if isinstance(v, np.ndarray) else v for v in ours]
+        function(*ours)
+        derived[name](*fresh)
+        for a, x, y in zip(args, ours, fresh, strict=True):
+            if a not in inputs:
+                np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max(),
+                                           err_msg=f"{name}: {a}")  # fmt: skip
+
+
+def test_shipped_kernels_equal_a_fresh_derivation(rng) -> None:
+    _check_shipped_equal_derived(2, "rotating", "core", rng)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_balls", list(SHIPPED_BALLS))
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("part", PARTS)
+def test_every_shipped_kernel_equals_a_fresh_derivation(n_balls, frame, part, rng) -> None:
+    _check_shipped_equal_derived(n_balls, frame, part, rng)

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import fields
+from typing import TYPE_CHECKING
 
 from ._names import ROTOR_COORDINATE_NAMES
 from ._sections import SECTIONS
 from ._units import to_si
-from .simulate import SpeedProfile
+
+if TYPE_CHECKING:
+    from .simulate import SpeedProfile
 
 __all__ = ["parse_initial", "parse_parameter_value", "parse_ramp"]
 
@@ -52,6 +55,8 @@ def parse_ramp(text: str) -> SpeedProfile:
     duration = to_si(parts[2].strip(), dimension="time", section=None, key="--ramp DURATION")
     if start <= 0 or end <= 0 or duration <= 0:
         raise ValueError(f"--ramp {text!r}: speeds and duration must be > 0")
+    from .simulate import SpeedProfile
+
     return SpeedProfile.ramp(start, end, duration)
 
 

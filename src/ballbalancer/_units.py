@@ -9,11 +9,13 @@ from numbers import Real
 
 import pint
 
+from ._cache import writable_cache_dir
 from ._errors import CaseError
 
 __all__ = ["DIMENSIONS", "Dimension", "to_si", "ureg"]
 
-ureg = pint.UnitRegistry()
+# pint parses its definition files in ~0.15 s; with a cache folder it loads them in 0.03 s
+ureg = pint.UnitRegistry(cache_folder=writable_cache_dir("pint"))
 # pint knows "turn"/"revolution"/"cycle" but not the common abbreviation "rev" ("rev/s").
 ureg.define("@alias turn = rev")
 

@@ -14,7 +14,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import TYPE_CHECKING, Annotated, NoReturn
 
 import numpy as np
 import typer
@@ -29,27 +29,11 @@ from ._cli_values import parse_initial, parse_parameter_value, parse_ramp
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
 from ._units import DIMENSIONS
-from .analysis import (
-    BranchSet,
-    ContinuationOptions,
-    EquilibriumSet,
-    continuation,
-    find_equilibria,
-    whirl_without_balancer,
-)
-from .examples import reference_case
-from .model import (
-    PaperCheck,
-    SymbolicModel,
-    derive,
-    model_to_json,
-    model_to_latex,
-    model_to_text,
-    verify_paper,
-)
-from .model._export import ROUTES
-from .simulate import IntegratorOptions, Trajectory
-from .simulate import simulate as run_simulation
+
+if TYPE_CHECKING:  # the commands import what they use: a cold start pays only for that
+    from .analysis import BranchSet, EquilibriumSet
+    from .model import PaperCheck, SymbolicModel
+    from .simulate import Trajectory
 
 __all__ = ["EXIT_INVALID", "app", "main"]
 
@@ -214,6 +198,9 @@ FrameOption = Annotated[
 
 
 def _derive_or_exit(n_balls: int, route: str, frame: str) -> SymbolicModel:
+    from .model import derive
+    from .model._export import ROUTES
+
     if n_balls < 1:
         _fail(f"--balls {n_balls}: must be a whole number >= 1")
     if route not in ROUTES:
@@ -236,6 +223,8 @@ def derive_command(
     ] = False,
 ) -> None:
     """Derive the 5+n equilibrium equations and the equations of motion M(q) q'' = f."""
+    from .model import model_to_json, model_to_latex, model_to_text
+
     if output_format not in ("text", "latex", "json"):
         _fail(f"--format {output_format!r}: must be one of text, latex, json")
     model = _derive_or_exit(balls, route, frame)
@@ -298,6 +287,10 @@ def demo(
 ) -> None:
     """Run the built-in reference case end to end: the paper checked, every equilibrium, the
     residual vibration with and without the balancer, and the HTML report."""
+    from .analysis import find_equilibria, whirl_without_balancer
+    from .examples import reference_case
+    from .model import derive, model_to_json, model_to_latex, verify_paper
+
     case = reference_case()
     console = Console()
     console.rule("ballbalancer demo: the reference case")
@@ -387,6 +380,8 @@ def equilibria(
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
 ) -> None:
     """Find every equilibrium of a case and its stability."""
+    from .analysis import find_equilibria
+
     loaded = _load_case_or_exit(case, overrides)
     found = find_equilibria(loaded)
     if as_json:
@@ -460,6 +455,9 @@ def simulate(
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
 ) -> None:
     """Integrate the full nonlinear equations of motion (transient or run-up)."""
+    from .simulate import IntegratorOptions
+    from .simulate import simulate as run_simulation
+
     loaded = _load_case_or_exit(case, overrides)
     try:
         values = parse_initial(initial or [])
@@ -507,6 +505,8 @@ def continue_command(
     out: Annotated[Path | None, typer.Option("--out", help="Write branches as NetCDF.")] = None,
 ) -> None:
     """Follow every branch of equilibria in one parameter; folds, Hopf and branch points."""
+    from .analysis import ContinuationOptions, continuation
+
     loaded = _load_case_or_exit(case, overrides)
     try:
         low = parse_parameter_value(param, start)

@@ -33,7 +33,8 @@ import numpy as np
 
 from .._case import Case
 from .._status import RESULTS
-from ..compiled import CompiledModel, compile_model
+from ..compiled import compile_model
+from ..compiled._tiers import Drivers
 from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
 from ._scales import Scales, scales_of
 from ._stability import classify
@@ -94,7 +95,7 @@ def _cluster(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]
 
 def _describe_all(
     roots: list[tuple[np.ndarray, int]],
-    model: CompiledModel,
+    drivers: Drivers,
     params: np.ndarray,
     case: Case,
     scales: Scales,
@@ -109,7 +110,7 @@ def _describe_all(
     values = np.empty((count, size))
     jacobians = np.empty((count, size, size))
     distances = np.empty((count, case.n_balls))
-    if not model.module.describe_batch(states, params, matrices, values, jacobians, distances):
+    if not drivers.describe_batch(states, params, matrices, values, jacobians, distances):
         raise FloatingPointError("mass matrix not positive definite at an equilibrium")
     spectra = np.linalg.eigvals(matrices)
     scaled = jacobians / scales.residual[None, :, None] * scales.variable[None, None, :]
@@ -196,14 +197,15 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     iterations = np.empty(count, dtype=np.int64)
     residuals = np.empty(count)
     pivots = np.empty(count)
-    model.module.newton_starts(
+    drivers = model.drivers("equilibria")
+    drivers.newton_starts(
         starts, params, scales.residual, scales.variable, options.tolerance,
         options.max_iterations, options.max_step, states, codes, iterations, residuals, pivots,
     )  # fmt: skip
     converged = codes == 0
     inside = np.all(np.abs(states[:, 3:5]) <= options.max_tilt, axis=1)
     roots = _canonical(states[converged & inside])
-    found = _describe_all(_cluster(roots, scales), model, params, case, scales, options)
+    found = _describe_all(_cluster(roots, scales), drivers, params, case, scales, options)
     found = _merge_families(found, scales)
     found.sort(key=lambda e: (_ORDER[e.stability.label], e.whirl_radius, tuple(e.beta)))
     n_converged = int(converged.sum())
@@ -236,4 +238,5 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
         n_failed=n_failed,
         iterations=int(iterations.sum()),
         wall_time=time.perf_counter() - started,
+        drivers=drivers.engine,
     )

@@ -149,6 +149,9 @@ class EquilibriumSet:
         :class:`RESULTS` member and a sentence on the outcome.
     n_starts, n_converged, n_outside_domain, n_failed, iterations, wall_time
         Counters of the search (Newton iterations summed over all starts; seconds).
+    drivers
+        ``"compiled"``, or ``"interpreted"`` on a first run while they compile in the
+        background (same results, see :mod:`ballbalancer.compiled._tiers`).
     """
 
     case: Case
@@ -162,6 +165,7 @@ class EquilibriumSet:
     n_failed: int
     iterations: int
     wall_time: float
+    drivers: str
 
     def __len__(self) -> int:
         return len(self.equilibria)
@@ -188,6 +192,7 @@ class EquilibriumSet:
                 "failed": self.n_failed,
                 "newton_iterations": self.iterations,
                 "wall_time_s": self.wall_time,
+                "drivers": self.drivers,
             },
         }
 

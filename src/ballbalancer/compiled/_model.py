@@ -17,7 +17,6 @@ import hashlib
 import importlib.util
 import os
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -26,44 +25,33 @@ from types import ModuleType
 import numpy as np
 
 from .. import __version__
+from .._cache import cache_dir, writable_cache_dir
+from ._assemble import FRAMES, assemble_source, kernel_text, module_name
+from ._tiers import Drivers, drivers
 
 __all__ = ["CompiledModel", "compile_model", "kernel_cache_dir"]
 
-_FRAMES = ("rotating", "stationary")
 _SOURCES = ("model", "compiled")
 
 
 def kernel_cache_dir() -> Path:
     """Where generated kernels are kept (``$BALLBALANCER_CACHE_DIR`` or the user cache)."""
-    configured = os.environ.get("BALLBALANCER_CACHE_DIR")
-    if configured:
-        return Path(configured)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "ballbalancer"
+    return cache_dir()
 
 
+@lru_cache(maxsize=1)
 def _source_hash() -> str:
+    """Key of the generated modules: the package version, the model, generator and drivers
+    (numba's own cache only sees the generated file, not what made it)."""
     digest = hashlib.sha256(__version__.encode())
     package = Path(__file__).resolve().parent.parent
+    paths = [package / "_names.py"]
     for folder in _SOURCES:
-        for path in sorted((package / folder).glob("*.py")):
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
+        paths += sorted((package / folder).glob("*.py"))
+    for path in paths:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
-
-
-def _writable_cache_dir() -> Path:
-    directory = kernel_cache_dir()
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        probe = directory / ".write-probe"
-        probe.write_text("")
-        probe.unlink()
-        return directory
-    except OSError:
-        fallback = Path(tempfile.gettempdir()) / "ballbalancer-kernels"
-        fallback.mkdir(parents=True, exist_ok=True)
-        return fallback
 
 
 def _load_module(name: str, path: Path) -> ModuleType:
@@ -97,7 +85,7 @@ class CompiledModel:
 
     def mass_matrix(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         out = np.empty((self.size, self.size))
-        self.module.mass(_vec(q), _vec(params), out)
+        self.module.call_mass(_vec(q), _vec(params), out)
         return out
 
     def forcing(
@@ -105,7 +93,7 @@ class CompiledModel:
     ) -> np.ndarray:
         mass = np.empty((self.size, self.size))
         out = np.empty(self.size)
-        self.module.mass_forcing(_vec(q), _vec(u), _vec(params), float(omega_d), mass, out)
+        self.module.call_mass_forcing(_vec(q), _vec(u), _vec(params), float(omega_d), mass, out)
         return out
 
     def rhs(self, y: np.ndarray, params: np.ndarray, omega_d: float = 0.0) -> np.ndarray:
@@ -119,20 +107,25 @@ class CompiledModel:
     def residual(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """E(q): the 5+n equilibrium equations in the Appendix's sign."""
         out = np.empty(self.size)
-        self.module.residual(_vec(q), _vec(params), out)
+        self.module.call_residual(_vec(q), _vec(params), out)
         return out
 
     def jacobian(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """∂E/∂q, exact."""
         values = np.empty(self.size)
         out = np.empty((self.size, self.size))
-        self.module.equilibrium(_vec(q), _vec(params), values, out)
+        self.module.call_equilibrium(_vec(q), _vec(params), values, out)
         return out
 
     @property
     def transient(self) -> ModuleType:
         """The generated time-integration module (made on first use)."""
         return _load_part(self.n_balls, self.torsional_damping_frame, "transient")[1]
+
+    def drivers(self, task: str) -> Drivers:
+        """The entry points of ``task`` (:data:`._tiers.TASKS`): compiled, or interpreted
+        while they compile in the background (``$BALLBALANCER_COMPILE``)."""
+        return drivers(self, task)
 
     def characteristic_distance(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """Eq. (32): d_i (m) for each ball at state q (NaN where undefined)."""
@@ -160,23 +153,17 @@ def _vec(values: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float64)
 
 
-def module_name(n_balls: int, torsional_damping_frame: str, key: str, part: str) -> str:
-    """Import name of a generated module."""
-    return f"ballbalancer_kernels_n{n_balls}_{torsional_damping_frame}_{part}_{key}"
-
-
 @lru_cache(maxsize=32)
 def _load_part(n_balls: int, torsional_damping_frame: str, part: str) -> tuple[Path, ModuleType]:
     key = _source_hash()
     name = module_name(n_balls, torsional_damping_frame, key, part)
-    directory = _writable_cache_dir()
+    directory = writable_cache_dir()
     if part != "core":  # the other parts import the core module by name
         _load_part(n_balls, torsional_damping_frame, "core")
     path = directory / f"{name}.py"
     if not path.exists():
-        from ._codegen import generate_source  # imports sympy: only on a cold start
-
-        source = generate_source(n_balls, torsional_damping_frame, key, part)
+        kernels = kernel_text(n_balls, torsional_damping_frame, part)
+        source = assemble_source(n_balls, torsional_damping_frame, key, part, kernels)
         partial = directory / f".{name}.{os.getpid()}.tmp"
         partial.write_text(source)
         os.replace(partial, path)  # atomic: concurrent processes never see half a file
@@ -198,9 +185,9 @@ def compile_model(n_balls: int, torsional_damping_frame: str = "rotating") -> Co
     """
     if not isinstance(n_balls, int) or isinstance(n_balls, bool) or n_balls < 1:
         raise ValueError(f"n_balls = {n_balls!r}: must be a whole number >= 1")
-    if torsional_damping_frame not in _FRAMES:
+    if torsional_damping_frame not in FRAMES:
         raise ValueError(
-            f"torsional_damping_frame = {torsional_damping_frame!r}: must be one of {_FRAMES}"
+            f"torsional_damping_frame = {torsional_damping_frame!r}: must be one of {FRAMES}"
         )
     path, module = _load_part(n_balls, torsional_damping_frame, "core")
     return CompiledModel(n_balls, torsional_damping_frame, path, module)
