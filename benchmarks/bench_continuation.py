@@ -55,6 +55,7 @@ def baseline_continuation(case, speeds: np.ndarray) -> tuple[float, int]:
 
 
 def main() -> None:
+    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true")
     quick = parser.parse_args().quick

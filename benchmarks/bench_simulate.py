@@ -42,6 +42,7 @@ def baseline_rhs(n_balls: int):
 
 
 def main() -> None:
+    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="10 s and 100 trajectories")
     options = parser.parse_args()

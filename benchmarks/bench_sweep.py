@@ -71,6 +71,7 @@ def time_baseline(case, points: int, starts: int) -> float:
 
 
 def main() -> None:
+    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--sizes", default="25,50,100", help="grid sizes n (n x n points)")
     parser.add_argument("--workers", type=int, default=2, help="local Dask worker processes")

@@ -59,3 +59,20 @@ def random_state(rng: np.random.Generator, n_balls: int) -> tuple[np.ndarray, np
     )
     u = np.concatenate([rng.normal(0, 0.1, 3), rng.normal(0, 5.0, 2), rng.normal(0, 50, n_balls)])
     return q, u
+
+
+def kernel_arguments(function, n_balls: int, rng: np.random.Generator) -> tuple[list, list, set]:
+    """Arguments for a generated kernel ``<name>_py`` (or its compiled forms): random inputs
+    (q, u, a, p, ω̇) and NaN-filled outputs (a kernel must set every entry, zeros too).
+    Returns (argument names, values, names of the inputs)."""
+    size = 5 + n_balls
+    q, u = random_state(rng, n_balls)
+    inputs = {"q": q, "u": u, "a": rng.normal(0, 100, size), "p": random_parameters(rng),
+              "omega_d": float(rng.normal(0, 50))}  # fmt: skip
+    square = (size, size)
+    outputs = {"M": square, "f": (size,), "E": (size,), "J": square, "G": square,
+               "Jp": (size, len(PARAMETER_NAMES)), "numerator": (n_balls,),
+               "norm_sq": (n_balls,), "Jq": square, "Ju": square, "tau": (1,)}  # fmt: skip
+    names = list(function.__code__.co_varnames[: function.__code__.co_argcount])
+    values = [inputs[a] if a in inputs else np.full(outputs[a], np.nan) for a in names]
+    return names, values, set(inputs)

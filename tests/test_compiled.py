@@ -16,7 +16,7 @@ from ballbalancer.compiled._assemble import (
 )
 from ballbalancer.compiled._model import _source_hash, kernel_cache_dir
 from ballbalancer.model import PARAMETER_NAMES, characteristic_distance, derive
-from helpers import SEED, numeric_model, random_parameters, random_state
+from helpers import SEED, kernel_arguments, numeric_model, random_parameters, random_state
 
 
 @pytest.fixture
@@ -170,23 +170,15 @@ def _check_shipped_equal_derived(n_balls: int, frame: str, part: str, rng) -> No
     shipped = _kernel_functions(shipped_path(n_balls, frame, part).read_text())
     derived = _kernel_functions(kernel_sources(n_balls, frame, part))
     assert shipped.keys() == derived.keys()
-    size = 5 + n_balls
-    shapes = {"M": (size, size), "f": (size,), "E": (size,), "J": (size, size), "Jp": (size, 17),
-              "G": (size, size), "numerator": (n_balls,), "norm_sq": (n_balls,),
-              "Jq": (size, size), "Ju": (size, size), "tau": (1,)}  # fmt: skip
     for name, function in shipped.items():
-        q, u = random_state(rng, n_balls)
-        inputs = {"q": q, "u": u, "a": rng.normal(0, 100, size), "p": random_parameters(rng),
-                  "omega_d": float(rng.normal(0, 50))}  # fmt: skip
-        args = function.__code__.co_varnames[: function.__code__.co_argcount]
-        ours = [inputs[a] if a in inputs else np.full(shapes[a], np.nan) for a in args]
+        args, ours, inputs = kernel_arguments(function, n_balls, rng)
         fresh = [v.copy() if isinstance(v, np.ndarray) else v for v in ours]
         function(*ours)
         derived[name](*fresh)
         for a, x, y in zip(args, ours, fresh, strict=True):
             if a not in inputs:
-                np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max(),
-                                           err_msg=f"{name}: {a}")  # fmt: skip
+                tolerance = 1e-12 * np.abs(y).max()
+                np.testing.assert_allclose(x, y, rtol=1e-12, atol=tolerance, err_msg=f"{name}: {a}")
 
 
 def test_shipped_kernels_equal_a_fresh_derivation(rng) -> None:

@@ -12,16 +12,7 @@ from numba.core.errors import TypingError
 from ballbalancer.compiled._assemble import KERNEL_MARK
 from ballbalancer.compiled._kernel_ir import KernelSyntaxError, kernel, parse_kernel
 from ballbalancer.compiled._model import _load_part
-from helpers import SEED, random_parameters, random_state
-
-
-def _arguments(name: str, size: int, n_balls: int, rng, inputs: dict) -> np.ndarray | float:
-    shapes = {"M": (size, size), "f": (size,), "E": (size,), "J": (size, size),
-              "Jp": (size, len(inputs["p"])), "G": (size, size), "numerator": (n_balls,),
-              "norm_sq": (n_balls,), "Jq": (size, size), "Ju": (size, size), "tau": (1,)}  # fmt: skip
-    if name in inputs:
-        return inputs[name]
-    return np.full(shapes[name], np.nan)  # NaN: a kernel must set every entry, zeros too
+from helpers import SEED, kernel_arguments
 
 
 def _kernels(module) -> list[str]:
@@ -37,18 +28,13 @@ def test_ir_kernels_equal_numba_compiled_python_bit_for_bit(n_balls, frame, part
     """The IR emitter does what numba does with the kernel's Python: identical results."""
     _, module = _load_part(n_balls, frame, part)
     rng = np.random.default_rng(SEED)
-    size = 5 + n_balls
     names = _kernels(module)
     assert names, "no kernels in the module"
     for name in names:
         python = getattr(module, f"{name}_py")
         reference = numba.njit(error_model="numpy")(python)
         for _ in range(3):
-            q, u = random_state(rng, n_balls)
-            inputs = {"q": q, "u": u, "a": rng.normal(0, 100, size), "p": random_parameters(rng),
-                      "omega_d": float(rng.normal(0, 50))}  # fmt: skip
-            args = python.__code__.co_varnames[: python.__code__.co_argcount]
-            ir_args = [_arguments(a, size, n_balls, rng, inputs) for a in args]
+            args, ir_args, inputs = kernel_arguments(python, n_balls, rng)
             numba_args = [v.copy() if isinstance(v, np.ndarray) else v for v in ir_args]
             python_args = [v.copy() if isinstance(v, np.ndarray) else v for v in ir_args]
             getattr(module, f"call_{name}")(*ir_args)
@@ -60,8 +46,8 @@ def test_ir_kernels_equal_numba_compiled_python_bit_for_bit(n_balls, frame, part
                 assert np.isfinite(ours).all(), f"{name}: {a} has unset entries"
                 np.testing.assert_array_equal(ours, theirs, err_msg=f"{name}: {a}")
                 # CPython's float ** int is one pow() call, numba's is repeated products
-                np.testing.assert_allclose(ours, plain, rtol=1e-13,
-                                           atol=1e-13 * np.abs(plain).max(), err_msg=name)  # fmt: skip
+                tolerance = 1e-13 * np.abs(plain).max()
+                np.testing.assert_allclose(ours, plain, rtol=1e-13, atol=tolerance, err_msg=name)
 
 
 def _compile(source: str):

@@ -7,6 +7,7 @@ are not imported to read a case file.
 
 from __future__ import annotations
 
+import importlib
 from typing import TYPE_CHECKING
 
 from ._lazy import lazy_exports
@@ -89,3 +90,9 @@ _EXPORTS = {
 }
 __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+# ``simulate`` names both a subpackage and the function.  Import the (lazy, cheap) subpackage
+# now, so that no later import of it rebinds ``ballbalancer.simulate`` to the module, and
+# drop the name: the function is then loaded on first use like the others.
+importlib.import_module(".simulate", __name__)
+del simulate  # type: ignore[name-defined]  # noqa: F821 - bound by the import system
