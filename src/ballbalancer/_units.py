@@ -14,8 +14,19 @@ from ._errors import CaseError
 
 __all__ = ["DIMENSIONS", "Dimension", "to_si", "ureg"]
 
-# pint parses its definition files in ~0.15 s; with a cache folder it loads them in 0.03 s
-ureg = pint.UnitRegistry(cache_folder=writable_cache_dir("pint"))
+
+
+def _registry() -> pint.UnitRegistry:
+    # pint parses its definition files in ~0.15 s; from its cache folder it loads them in
+    # 0.03 s.  The cache is written without a rename, so a process starting while another
+    # writes it can read half a file: then parse afresh (the cache only saves time).
+    try:
+        return pint.UnitRegistry(cache_folder=writable_cache_dir("pint"))
+    except Exception:  # noqa: BLE001 - any failure to read the cache
+        return pint.UnitRegistry()
+
+
+ureg = _registry()
 # pint knows "turn"/"revolution"/"cycle" but not the common abbreviation "rev" ("rev/s").
 ureg.define("@alias turn = rev")
 
