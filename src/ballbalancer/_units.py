@@ -15,7 +15,6 @@ from ._errors import CaseError
 __all__ = ["DIMENSIONS", "Dimension", "to_si", "ureg"]
 
 
-
 def _registry() -> pint.UnitRegistry:
     # pint parses its definition files in ~0.15 s; from its cache folder it loads them in
     # 0.03 s.  The cache is written without a rename, so a process starting while another
