@@ -54,7 +54,8 @@ def speed_at(t, profile_t, profile_w):
     return profile_w[k] + slope * (t - profile_t[k]), slope
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+# Not inlined into its five call sites: that took numba 8 s to compile, for no speed gain.
+@numba.njit(cache=True, nogil=True)
 def _fun(t, y, p, local, profile_t, profile_w, out, scratch):
     if profile_t.shape[0] == 1:  # constant speed: ω is the profile's, ω̇ = 0
         local[_OMEGA] = profile_w[0]
