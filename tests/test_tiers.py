@@ -134,3 +134,13 @@ def test_first_cli_run_is_interpreted_then_compiled(tmp_path) -> None:
         result["counters"].pop("drivers")
     assert first == second
     assert np.isfinite(first["equilibria"][0]["whirl_radius"])
+
+
+def test_no_interpreter_to_start_leaves_no_lock(tmp_path, monkeypatch) -> None:
+    def fail(*_, **__):
+        raise FileNotFoundError("no python here")
+
+    monkeypatch.setattr(subprocess, "Popen", fail)
+    model = _Model(tmp_path)
+    assert not start_background_compile(model, "equilibria")
+    assert not list(tmp_path.glob("*.lock"))

@@ -392,6 +392,11 @@ def equilibria(
         console.print(
             f"status: {found.status.name} — {found.message} ({found.wall_time * 1e3:.1f} ms)"
         )
+        if found.drivers == "interpreted":
+            console.print(
+                "first run: the solver ran as plain Python while it compiles in the "
+                "background (same results); later runs use the compiled solver"
+            )
     if not found.status.success:
         raise typer.Exit(code=1)
 

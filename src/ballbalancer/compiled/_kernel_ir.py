@@ -6,11 +6,11 @@ stores into the output arrays.  Numba's front end types and lowers such code at 
 millisecond a statement and then recompiles it in every function that links it, which made
 the cold start take ~10 s.  Here each kernel is written as a plain Python function (readable,
 and runnable as a pure-Python reference), parsed once with :mod:`ast`, and turned by
-:func:`kernel` into a numba ``@intrinsic`` whose code generation emits the LLVM IR directly
-(about a hundred times faster to compile), once per LLVM module that calls it.  The numeric
-operations are the ones numba would emit — IEEE, no fast-math, ``x**k`` as repeated
-products, ``math.sin`` as ``llvm.sin.f64`` — so the results are bit-for-bit those of the
-numba-compiled Python function (tested).
+:func:`kernel` into a numba ``@intrinsic`` whose code generation emits the LLVM IR directly,
+once per LLVM module that calls it (~15× faster to compile: 0.04 s instead of 0.67 s for
+E and ∂E/∂q of n = 2).  The numeric operations are the ones numba would emit — IEEE, no
+fast-math, ``x**k`` as repeated products, ``math.sin`` as ``llvm.sin.f64`` — so the results
+are bit-for-bit those of the numba-compiled Python function (tested).
 
 Only what the generator prints is accepted; anything else is a :class:`KernelSyntaxError`
 naming the kernel and the line.

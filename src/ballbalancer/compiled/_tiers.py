@@ -121,9 +121,13 @@ def start_background_compile(model: CompiledModel, task: str) -> bool:
     log = marker_path(model, task).with_suffix(".log")
     command = [sys.executable, "-m", "ballbalancer.compiled._warmup", str(model.n_balls),
                model.torsional_damping_frame, task, str(lock)]  # fmt: skip
-    with open(log, "w") as output:
-        subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=output, stderr=output,
-                         start_new_session=True, close_fds=True)  # fmt: skip
+    try:
+        with open(log, "w") as output:
+            subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=output, stderr=output,
+                             start_new_session=True, close_fds=True)  # fmt: skip
+    except OSError:  # no usable interpreter to start (embedded Python): stay interpreted
+        lock.unlink(missing_ok=True)
+        return False
     return True
 
 
