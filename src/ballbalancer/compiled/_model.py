@@ -1,14 +1,16 @@
-"""The compiled model: numba kernels generated from the symbolic model, cached on disk.
+"""The compiled model: kernels generated from the symbolic model, compiled, cached on disk.
 
-Engine choice (measured on the 2-core CI machine, n = 2): sympy CSE → numba ``@njit`` with
-a hand-written Cholesky solve gives 2.6 M right-hand sides per second in a compiled loop
-(0.38 µs each); ``np.linalg.solve`` inside numba gives 1.2 M/s and 4 s more compile time;
-sympy ``lambdify`` + numpy gives ~20 k/s.
+Engine choice (measured on the 2-core CI machine, n = 2): sympy CSE kernels compiled as LLVM
+IR inside numba ``@njit`` drivers (:mod:`._kernel_ir`) with a hand-written Cholesky solve
+give 2.7 M right-hand sides per second in a compiled loop (0.37 µs each);
+``np.linalg.solve`` inside numba gives 1.2 M/s and 4 s more compile time; sympy
+``lambdify`` + numpy gives ~13 k/s.
 
-Generated modules live in ``$BALLBALANCER_CACHE_DIR`` (default ``~/.cache/ballbalancer``),
-one per (n, torsional damping frame) and keyed by a hash of the model's and the generator's
-source, so editing the equations invalidates the cache; numba caches the machine code next
-to it (``cache=True``).  A warm start imports the module without touching sympy.
+Generated modules (:mod:`._assemble`) live in ``$BALLBALANCER_CACHE_DIR`` (default
+``~/.cache/ballbalancer``), one per (n, torsional damping frame, part) and keyed by a hash of
+the model's, the generator's and the drivers' source, so editing any of them invalidates the
+cache; numba caches the machine code next to them (``cache=True``).  Neither a warm start
+nor a cold one for n ≤ 4 imports sympy (the kernels are shipped).
 """
 
 from __future__ import annotations
