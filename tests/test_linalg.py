@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from ballbalancer.compiled._linalg import cholesky_solve, lu_determinant_sign, lu_solve
+from ballbalancer.compiled._linalg import (
+    cholesky_factor,
+    cholesky_solve,
+    cholesky_substitute,
+    lu_determinant_sign,
+    lu_solve,
+)
 
 
 @pytest.mark.parametrize("size", [1, 5, 7, 12])
@@ -36,3 +42,21 @@ def test_cholesky_solve() -> None:
         np.testing.assert_allclose(out, np.linalg.solve(matrix, rhs), rtol=1e-10)
     indefinite = np.diag([1.0, -1.0])
     assert not cholesky_solve(indefinite, np.ones(2), np.empty(2), np.empty((2, 2)))
+
+
+def test_cholesky_factor_once_substitute_many() -> None:
+    """The factor is numpy's; substituting with it equals the one-shot solve bit for bit."""
+    rng = np.random.default_rng(4)
+    size = 9
+    factor = rng.normal(size=(size, size))
+    matrix = factor @ factor.T + size * np.eye(size)
+    work = np.empty((size, size))
+    assert cholesky_factor(matrix, work)
+    np.testing.assert_allclose(np.tril(work), np.linalg.cholesky(matrix), rtol=1e-12)
+    for _ in range(3):
+        rhs = rng.normal(size=size)
+        out, once = np.empty(size), np.empty(size)
+        cholesky_substitute(work, rhs, out)
+        cholesky_solve(matrix, rhs, once, np.empty((size, size)))
+        np.testing.assert_array_equal(out, once)
+    assert not cholesky_factor(-matrix, work)

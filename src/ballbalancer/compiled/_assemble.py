@@ -122,7 +122,8 @@ def assemble_source(
         "import numpy as np",
         "",
         "from ballbalancer.compiled._kernel_ir import kernel",
-        "from ballbalancer.compiled._linalg import cholesky_solve, lu_determinant_sign, lu_solve",
+        "from ballbalancer.compiled._linalg import (cholesky_factor, cholesky_solve,",
+        "    cholesky_substitute, lu_determinant_sign, lu_solve)",
     ]
     core = module_name(n_balls, torsional_damping_frame, key, "core")
     if part == "linear":

@@ -11,7 +11,13 @@ from typing import TYPE_CHECKING
 import numba
 import numpy as np
 
-from ._linalg import cholesky_solve, lu_determinant_sign, lu_solve
+from ._linalg import (
+    cholesky_factor,
+    cholesky_solve,
+    cholesky_substitute,
+    lu_determinant_sign,
+    lu_solve,
+)
 
 if TYPE_CHECKING:
     from ._kernel_stubs import (
@@ -31,7 +37,10 @@ if TYPE_CHECKING:
 
 # The rhs hot path inlines its Cholesky solve (2.2 -> 2.4 M evaluations/s); everything else
 # calls the shared compiled one, which keeps cold compile times down.
-_cholesky_inline = numba.njit(cache=True, nogil=True, inline="always")(cholesky_solve.py_func)
+_factor_inline = numba.njit(cache=True, nogil=True, inline="always")(cholesky_factor.py_func)
+_substitute_inline = numba.njit(cache=True, nogil=True, inline="always")(
+    cholesky_substitute.py_func
+)
 
 
 def workspace():
@@ -45,7 +54,10 @@ def workspace():
 def accelerations(q, u, p, omega_d, out, mass_matrix, forcing, factor):
     """q̈ = M(q)⁻¹ f(q, u) into ``out``; False if M is not positive definite."""
     mass_forcing(q, u, p, omega_d, mass_matrix, forcing)
-    return _cholesky_inline(mass_matrix, forcing, out, factor)
+    if not _factor_inline(mass_matrix, factor):
+        return False
+    _substitute_inline(factor, forcing, out)
+    return True
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
@@ -250,13 +262,15 @@ def newton_starts(starts, p, residual_scale, variable_scale, tol, max_iter, max_
 
 @numba.njit(cache=True, nogil=True)
 def _solve_columns(mass_matrix, columns, out, work):
+    """out = M⁻¹ columns (M factored once); False if M is not positive definite."""
+    if not cholesky_factor(mass_matrix, work):
+        return False
     column = np.empty(SIZE)
     solved = np.empty(SIZE)
     for j in range(columns.shape[1]):
         for i in range(SIZE):
             column[i] = columns[i, j]
-        if not cholesky_solve(mass_matrix, column, solved, work):
-            return False
+        cholesky_substitute(work, column, solved)
         for i in range(SIZE):
             out[i, j] = solved[i]
     return True

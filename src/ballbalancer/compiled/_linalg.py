@@ -12,16 +12,19 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["cholesky_solve", "lu_determinant_sign", "lu_solve"]
+__all__ = [
+    "cholesky_factor",
+    "cholesky_solve",
+    "cholesky_substitute",
+    "lu_determinant_sign",
+    "lu_solve",
+]
 
 
 @numba.njit(cache=True, nogil=True)
-def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
-    """Solve ``matrix @ out = rhs`` for symmetric positive-definite ``matrix``.
-
-    ``work`` is an n×n scratch array (its lower triangle receives the Cholesky factor).
-    Returns False, leaving ``out`` undefined, if ``matrix`` is not positive definite.
-    """
+def cholesky_factor(matrix: np.ndarray, work: np.ndarray) -> bool:
+    """Cholesky factor of symmetric positive-definite ``matrix`` into the lower triangle of
+    the n×n ``work``; False if ``matrix`` is not positive definite."""
     n = matrix.shape[0]
     for j in range(n):
         s = matrix[j, j]
@@ -36,16 +39,35 @@ def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: n
             for k in range(j):
                 s -= work[i, k] * work[j, k]
             work[i, j] = s / d
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def cholesky_substitute(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+    """Solve ``L Lᵀ out = rhs`` with the factor L of :func:`cholesky_factor`."""
+    n = factor.shape[0]
     for i in range(n):
         s = rhs[i]
         for k in range(i):
-            s -= work[i, k] * out[k]
-        out[i] = s / work[i, i]
+            s -= factor[i, k] * out[k]
+        out[i] = s / factor[i, i]
     for i in range(n - 1, -1, -1):
         s = out[i]
         for k in range(i + 1, n):
-            s -= work[k, i] * out[k]
-        out[i] = s / work[i, i]
+            s -= factor[k, i] * out[k]
+        out[i] = s / factor[i, i]
+
+
+@numba.njit(cache=True, nogil=True)
+def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
+    """Solve ``matrix @ out = rhs`` for symmetric positive-definite ``matrix``.
+
+    ``work`` is an n×n scratch array (its lower triangle receives the Cholesky factor).
+    Returns False, leaving ``out`` undefined, if ``matrix`` is not positive definite.
+    """
+    if not cholesky_factor(matrix, work):
+        return False
+    cholesky_substitute(work, rhs, out)
     return True
 
 
