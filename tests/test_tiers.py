@@ -144,3 +144,19 @@ def test_no_interpreter_to_start_leaves_no_lock(tmp_path, monkeypatch) -> None:
     model = _Model(tmp_path)
     assert not start_background_compile(model, "equilibria")
     assert not list(tmp_path.glob("*.lock"))
+
+
+def test_kernels_imported_from_the_core_module_keep_their_compiled_entry() -> None:
+    """The linear part's state matrix calls ``mass``, defined in the core module."""
+    from ballbalancer.compiled._model import _load_part
+
+    _, linear = _load_part(2, "rotating", "linear")
+    plain = interpreted(linear.state_matrix)
+    assert plain.__globals__["mass"] is compile_model(2).module.call_mass
+    case = reference_case()
+    y = np.concatenate([np.zeros(5), [0.4, 2.1], np.full(7, 0.01)])
+    params = case.parameter_vector()
+    compiled_out, plain_out = np.empty((14, 14)), np.empty((14, 14))
+    assert linear.state_matrix(y, params, 0.0, compiled_out)
+    assert plain(y, params, 0.0, plain_out)
+    np.testing.assert_array_equal(plain_out, compiled_out)

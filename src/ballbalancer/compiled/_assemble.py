@@ -30,7 +30,8 @@ PARTS = ("core", "linear", "transient")
 SHIPPED_BALLS = range(1, 5)
 SHIPPED_DIR = Path(__file__).resolve().parent / "_generated"
 MODEL_KEY_LINE = "# model key: "
-#: Attribute set on every kernel intrinsic (to its name): how :mod:`._tiers` recognises them.
+#: Attribute set on every kernel intrinsic, holding its plain Python function: how
+#: :mod:`._tiers` recognises kernels and finds their ``call_`` entries.
 KERNEL_MARK = "ballbalancer_kernel"
 
 _PACKAGE = Path(__file__).resolve().parent.parent

@@ -333,5 +333,5 @@ def kernel(py_func: Callable[..., None]) -> Callable[..., None]:
     definition.__name__ = definition.__qualname__ = name
     definition.__doc__ = py_func.__doc__
     compiled = intrinsic(definition)
-    setattr(compiled, KERNEL_MARK, name)
+    setattr(compiled, KERNEL_MARK, py_func)
     return compiled

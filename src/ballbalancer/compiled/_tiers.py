@@ -161,8 +161,10 @@ def interpreted(function: Callable[..., Any]) -> Callable[..., Any]:
             if name in namespace or name not in original:
                 continue
             value = original[name]
-            if hasattr(value, KERNEL_MARK):
-                value = original[f"call_{name}"]  # compiled: the kernel itself
+            if hasattr(value, KERNEL_MARK):  # the kernel stays compiled: its call_ entry
+                plain_kernel = getattr(value, KERNEL_MARK)
+                home = sys.modules[plain_kernel.__module__]  # where it is defined
+                value = getattr(home, "call_" + plain_kernel.__name__.removesuffix("_py"))
             elif isinstance(value, Dispatcher):
                 value = convert(value)
             namespace[name] = value
