@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
-__all__ = ["CaseArgument", "SetOption"]
+__all__ = ["CaseArgument", "SetOption", "register_command"]
 
 CaseArgument = Annotated[
     Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
@@ -21,3 +22,12 @@ SetOption = Annotated[
         show_default=False,
     ),
 ]
+
+
+def register_command(app: typer.Typer, name: str, command: Callable[..., Any]) -> None:
+    """Add ``command`` to ``app`` as ``name`` unless it is there already (commands kept in
+    their own modules, so that they import what they need only when run)."""
+    for info in app.registered_commands:
+        if info.callback is command or info.name == name:
+            return
+    app.command(name)(command)

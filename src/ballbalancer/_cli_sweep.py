@@ -12,7 +12,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from ._cli_options import CaseArgument, SetOption
+from ._cli_options import CaseArgument, SetOption, register_command
 from ._status import RESULTS
 
 __all__ = ["EXIT_INTERRUPTED", "register"]
@@ -29,10 +29,7 @@ def register(app: typer.Typer) -> None:
     app : typer.Typer
         The application, normally :data:`ballbalancer.cli.app`.
     """
-    for info in app.registered_commands:
-        if info.callback is sweep or info.name == "sweep":
-            return
-    app.command("sweep")(sweep)
+    register_command(app, "sweep", sweep)
 
 
 def sweep(

@@ -535,7 +535,9 @@ def continue_command(
         raise typer.Exit(code=1)
 
 
-# The sweep command lives in its own module (it pulls in Dask and Zarr only when run).
+# The sweep and compile commands live in their own modules (sweep pulls in Dask and Zarr).
+from ._cli_compile import register as _register_compile  # noqa: E402
 from ._cli_sweep import register as _register_sweep  # noqa: E402
 
 _register_sweep(app)
+_register_compile(app)
