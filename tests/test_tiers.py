@@ -160,3 +160,30 @@ def test_kernels_imported_from_the_core_module_keep_their_compiled_entry() -> No
     assert linear.state_matrix(y, params, 0.0, compiled_out)
     assert plain(y, params, 0.0, plain_out)
     np.testing.assert_array_equal(plain_out, compiled_out)
+
+
+def test_diverging_starts_end_the_same_and_silently_when_interpreted(monkeypatch) -> None:
+    """Starts far outside the physical range overflow; compiled code is silent about it and
+    so must the interpreted drivers be (warnings are errors in this test suite)."""
+    from ballbalancer.analysis._scales import scales_of
+    from ballbalancer.compiled._tiers import drivers
+
+    case = reference_case()
+    model = compile_model(2)
+    scales = scales_of(case)
+    starts = np.array([[1e200, -1e200, 1e200, 1e3, -1e3, 0.3, 2.0],
+                       [0.0, 0.0, 0.0, 0.0, 0.0, 1.9, 4.4]])  # fmt: skip
+    results = {}
+    for policy in ("foreground", "interpreted"):
+        monkeypatch.setenv("BALLBALANCER_COMPILE", policy)
+        states = np.empty_like(starts)
+        codes, iterations = np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64)
+        residuals, pivots = np.empty(2), np.empty(2)
+        drivers(model, "equilibria").newton_starts(
+            starts, case.parameter_vector(), scales.residual, scales.variable, 1e-12, 60, 0.5,
+            states, codes, iterations, residuals, pivots,
+        )  # fmt: skip
+        results[policy] = (states, codes, iterations)
+    for compiled, plain in zip(results["foreground"], results["interpreted"], strict=True):
+        np.testing.assert_array_equal(plain, compiled)
+    assert results["foreground"][1][1] == 0  # the ordinary start converges

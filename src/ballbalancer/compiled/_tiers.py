@@ -23,6 +23,7 @@ compiled drivers do the same IEEE operations in the same order, so results are i
 from __future__ import annotations
 
 import builtins
+import functools
 import os
 import subprocess
 import sys
@@ -32,6 +33,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from ._assemble import KERNEL_MARK
 
@@ -191,5 +194,17 @@ def drivers(model: CompiledModel, task: str) -> Drivers:
         return found
     if policy == "background":
         start_background_compile(model, task)
-    return Drivers("interpreted", {name: interpreted(getattr(model.module, name))
+    return Drivers("interpreted", {name: _quiet(interpreted(getattr(model.module, name)))
                                    for name in names})  # fmt: skip
+
+
+def _quiet(function: Callable[..., Any]) -> Callable[..., Any]:
+    """``function`` with numpy's floating-point warnings off, as in compiled code (a Newton
+    start that diverges overflows to inf there silently)."""
+
+    @functools.wraps(function)
+    def call(*args: Any) -> Any:
+        with np.errstate(all="ignore"):
+            return function(*args)
+
+    return call
