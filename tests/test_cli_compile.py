@@ -41,3 +41,13 @@ def test_bad_options_are_named(args, message, tmp_path) -> None:
     done = _run(["compile", *args], tmp_path)
     assert done.returncode == 2
     assert f"error: {message}" in done.stderr
+
+
+def test_compile_task_leaves_the_callers_policy(monkeypatch) -> None:
+    from ballbalancer.compiled._warmup import compile_task
+
+    monkeypatch.setenv("BALLBALANCER_COMPILE", "interpreted")
+    compile_task(2, "rotating", "equilibria")
+    assert os.environ["BALLBALANCER_COMPILE"] == "interpreted"
+    with pytest.raises(ValueError, match="task = 'fly': must be one of"):
+        compile_task(2, "rotating", "fly")

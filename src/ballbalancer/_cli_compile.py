@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from ._cli_options import register_command
+from ._cli_options import fail, register_command
 from ._sections import FRAMES
 
 __all__ = ["register"]
@@ -26,11 +26,6 @@ _FRAME_CHOICES = (*FRAMES, "both")
 def register(app: typer.Typer) -> None:
     """Add the ``compile`` command to ``app`` unless it is there already."""
     register_command(app, "compile", compile_command)
-
-
-def _fail(message: str) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code=2)
 
 
 def compile_command(
@@ -54,12 +49,12 @@ def compile_command(
     tasks = task or list(WARMUP_TASKS)
     for n in counts:
         if n < 1:
-            _fail(f"--balls {n}: must be a whole number >= 1")
+            fail(f"--balls {n}: must be a whole number >= 1")
     if frame not in _FRAME_CHOICES:
-        _fail(f"--frame {frame!r}: must be one of {', '.join(_FRAME_CHOICES)}")
+        fail(f"--frame {frame!r}: must be one of {', '.join(_FRAME_CHOICES)}")
     for name in tasks:
         if name not in WARMUP_TASKS:
-            _fail(f"--task {name!r}: must be one of {', '.join(WARMUP_TASKS)}")
+            fail(f"--task {name!r}: must be one of {', '.join(WARMUP_TASKS)}")
     frames = FRAMES if frame == "both" else (frame,)
     items = [(n, f, t) for n in counts for f in frames for t in tasks]
     table = Table(title="Compiled (cached in the kernel cache; loaded, not rebuilt, if there)")

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, NoReturn
 
 import typer
 
-__all__ = ["CaseArgument", "SetOption", "register_command"]
+__all__ = ["EXIT_INVALID", "CaseArgument", "SetOption", "fail", "register_command"]
+
+#: Exit code for an invalid or unreadable case (the same code click uses for usage errors).
+EXIT_INVALID = 2
 
 CaseArgument = Annotated[
     Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
@@ -31,3 +34,10 @@ def register_command(app: typer.Typer, name: str, command: Callable[..., Any]) -
         if info.callback is command or info.name == name:
             return
     app.command(name)(command)
+
+
+def fail(message: str) -> NoReturn:
+    """Print ``error: message`` on stderr and exit with :data:`EXIT_INVALID`."""
+    # Plain echo rather than rich: messages must not be re-wrapped or styled on stderr.
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=EXIT_INVALID)

@@ -14,7 +14,7 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, NoReturn
+from typing import TYPE_CHECKING, Annotated
 
 import numpy as np
 import typer
@@ -24,7 +24,8 @@ from rich.table import Table
 
 from . import __version__
 from ._case import Case
-from ._cli_options import CaseArgument, SetOption
+from ._cli_options import EXIT_INVALID, CaseArgument, SetOption
+from ._cli_options import fail as _fail
 from ._cli_values import parse_initial, parse_parameter_value, parse_ramp
 from ._errors import CaseError
 from ._sections import FRAMES, SECTIONS
@@ -36,9 +37,6 @@ if TYPE_CHECKING:  # the commands import what they use: a cold start pays only f
     from .simulate import Trajectory
 
 __all__ = ["EXIT_INVALID", "app", "main"]
-
-#: Exit code for an invalid or unreadable case (the same code click uses for usage errors).
-EXIT_INVALID = 2
 
 app = typer.Typer(
     name="ballbalancer",
@@ -80,12 +78,6 @@ def _wide_console() -> Console:
     # Piped output has no terminal width: rich would fold wide tables at 80 columns.
     console = Console()
     return console if console.is_terminal else Console(width=150)
-
-
-def _fail(message: str) -> NoReturn:
-    # Plain echo rather than rich: messages must not be re-wrapped or styled on stderr.
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code=EXIT_INVALID)
 
 
 def _parse_set_options(items: Sequence[str]) -> dict[str, str]:

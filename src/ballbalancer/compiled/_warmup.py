@@ -28,7 +28,18 @@ def compile_task(n_balls: int, frame: str, task: str) -> None:
     """
     if task not in WARMUP_TASKS:
         raise ValueError(f"task = {task!r}: must be one of {', '.join(WARMUP_TASKS)}")
+    policy = os.environ.get("BALLBALANCER_COMPILE")
     os.environ["BALLBALANCER_COMPILE"] = "foreground"
+    try:
+        _run(n_balls, frame, task)
+    finally:  # leave the caller's policy as it was
+        if policy is None:
+            del os.environ["BALLBALANCER_COMPILE"]
+        else:
+            os.environ["BALLBALANCER_COMPILE"] = policy
+
+
+def _run(n_balls: int, frame: str, task: str) -> None:
     from ..analysis import ContinuationOptions, continuation, find_equilibria
     from ..examples import reference_case
     from ..simulate import simulate
