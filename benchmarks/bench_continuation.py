@@ -29,7 +29,7 @@ from ballbalancer import (
     reference_case,
     stability_map,
 )
-from ballbalancer.analysis._scales import scales_of
+from ballbalancer.analysis import scales_of
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_equilibria import baseline_equilibria, baseline_functions  # noqa: E402
@@ -45,8 +45,9 @@ def baseline_continuation(case, speeds: np.ndarray) -> tuple[float, int]:
         for speed in speeds:
             params = case.with_overrides({"operation.speed": float(speed)}).parameter_vector()
             scale = scales_of(case).residual
-            sol = scipy.optimize.root(lambda v, p=params, s=scale: np.asarray(residual(v, p)) / s,
-                                      x, method="hybr")  # fmt: skip
+            sol = scipy.optimize.root(
+                lambda v, p=params, s=scale: np.asarray(residual(v, p)) / s, x, method="hybr"
+            )
             if not sol.success:
                 break  # a fold: natural continuation cannot pass it
             x = sol.x
@@ -55,7 +56,6 @@ def baseline_continuation(case, speeds: np.ndarray) -> tuple[float, int]:
 
 
 def main() -> None:
-    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true")
     quick = parser.parse_args().quick
@@ -74,16 +74,19 @@ def main() -> None:
     ours = min(times)
     speeds = np.linspace(low, high, 200 if quick else 1000)
     base, solved = baseline_continuation(case, speeds)
-    print(f"continuation of all branches, ~1000 points each over [0.5, 5] ω_c: ours {ours:.3f} s "
-          f"({sum(len(b) for b in found.branches)} points, {len(found.branches)} branches, "
-          f"{len(found.bifurcations)} bifurcations located; goal <= 0.5 s); baseline natural "
-          f"continuation with hybr: {base:.2f} s for {solved} points (stops at folds) -> "
-          f"{base / ours:.0f}x")  # fmt: skip
+    print(
+        f"continuation of all branches, ~1000 points each over [0.5, 5] ω_c: ours {ours:.3f} s "
+        f"({sum(len(b) for b in found.branches)} points, {len(found.branches)} branches, "
+        f"{len(found.bifurcations)} bifurcations located; goal <= 0.5 s); baseline natural "
+        f"continuation with hybr: {base:.2f} s for {solved} points (stops at folds) -> "
+        f"{base / ours:.0f}x"
+    )
 
     _, residual = baseline_functions(2, True)
-    sample = [case.with_overrides({"operation.speed": float(w), "balancer.tilt": float(t)})
-              for w, t in zip(np.linspace(low, high, 4), np.radians([0.5, 1.5, 3.0, 4.5]),
-                              strict=True)]  # fmt: skip
+    sample = [
+        case.with_overrides({"operation.speed": float(w), "balancer.tilt": float(t)})
+        for w, t in zip(np.linspace(low, high, 4), np.radians([0.5, 1.5, 3.0, 4.5]), strict=True)
+    ]
     start = time.perf_counter()
     for point in sample:
         baseline_equilibria(point, residual, 300)
@@ -96,10 +99,12 @@ def main() -> None:
         stability_map(case, ("operation.speed", grid_w), ("balancer.tilt", grid_t))
         seconds = time.perf_counter() - start
         points = size * size
-        print(f"θ × ω map {size}x{size}: {seconds:6.2f} s, {seconds / points * 1e3:.2f} ms/point, "
-              f"{points / seconds:.0f} points/s; baseline multi-start extrapolated "
-              f"{per_point_base * points:.0f} s -> {per_point_base * points / seconds:.0f}x"
-              + ("  (goal <= 30 s)" if size == 100 else ""))  # fmt: skip
+        print(
+            f"θ × ω map {size}x{size}: {seconds:6.2f} s, {seconds / points * 1e3:.2f} ms/point, "
+            f"{points / seconds:.0f} points/s; baseline multi-start extrapolated "
+            f"{per_point_base * points:.0f} s -> {per_point_base * points / seconds:.0f}x"
+            + ("  (goal <= 30 s)" if size == 100 else "")
+        )
 
 
 if __name__ == "__main__":

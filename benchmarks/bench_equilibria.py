@@ -8,8 +8,8 @@ for the equilibria (best of 3 runs; ours best of 30).  Two cases: the reference 
 equilibria) and a strongly tilted three-ball case (θ = 0.3 rad, 20 equilibria), where
 completeness differs.
 
-The cold command-line figures use fresh kernel caches: with the default policy the first
-run interprets the drivers while a background process compiles them (compiled._tiers).
+Timings of compiled code here are warm (compiled before the clock starts); the cold and
+first-use figures are in ``bench_first_use.py``.
 
 Run:  python benchmarks/bench_equilibria.py [--quick]
 Prints a table of rates and ratios (ours / baseline) and the goals of issue 3.
@@ -20,23 +20,17 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import subprocess
 import sys
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 import scipy.optimize
 import sympy as sp
 
 from ballbalancer import find_equilibria, reference_case
-from ballbalancer.analysis._equilibria import _canonical, _cluster
-from ballbalancer.analysis._scales import scales_of
+from ballbalancer.analysis import canonical_states, cluster_roots, scales_of
 from ballbalancer.compiled import compile_model
 from ballbalancer.model import derive
-
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _best(func, repeat: int) -> float:
@@ -74,49 +68,27 @@ def baseline_equilibria(case, residual, starts: int, seed: int = 0):
     for _ in range(starts):
         x0 = np.zeros(5 + case.n_balls)
         x0[5:] = rng.uniform(0, 2 * math.pi, case.n_balls)
-        sol = scipy.optimize.root(lambda x: np.asarray(residual(x, params)) / scales.residual,
-                                  x0, method="hybr", options={"xtol": 1e-12})  # fmt: skip
+        sol = scipy.optimize.root(
+            lambda x: np.asarray(residual(x, params)) / scales.residual,
+            x0,
+            method="hybr",
+            options={"xtol": 1e-12},
+        )
         if sol.success and np.max(np.abs(sol.fun)) < 1e-9 and np.all(np.abs(sol.x[3:5]) < 1.5):
             roots.append(sol.x)
-    return _cluster(_canonical(np.array(roots)), scales) if roots else []
-
-
-def cli_seconds(cache_dir: str, policy: str = "background") -> float:
-    env = dict(os.environ, BALLBALANCER_CACHE_DIR=cache_dir, BALLBALANCER_COMPILE=policy)
-    start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "ballbalancer", "equilibria",
-                    str(ROOT / "examples" / "reference.toml")], check=True, env=env,
-                   stdout=subprocess.DEVNULL)  # fmt: skip
-    return time.perf_counter() - start
-
-
-def cli_cold_and_warm() -> tuple[float, float, float, float]:
-    """(cold with the default policy, seconds until the background warm-up was done, warm
-    afterwards, cold compiling everything in the foreground) in fresh kernel caches."""
-    with tempfile.TemporaryDirectory() as cache:
-        start = time.perf_counter()
-        cold = cli_seconds(cache)
-        while not list(Path(cache).glob("*.equilibria.ready")):
-            if time.perf_counter() - start > 300:
-                raise RuntimeError("the background warm-up did not finish in 300 s")
-            time.sleep(0.05)
-        ready = time.perf_counter() - start
-        warm = min(cli_seconds(cache) for _ in range(3))
-    with tempfile.TemporaryDirectory() as cache:
-        foreground = cli_seconds(cache, "foreground")
-    return cold, ready, warm, foreground
+    return cluster_roots(canonical_states(np.array(roots)), scales) if roots else []
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
     options = parser.parse_args()
-    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     case = reference_case()
     params = case.parameter_vector()
     n = case.n_balls
     baselines = {cse: baseline_functions(n, cse) for cse in (False, True)}
-    model = compile_model(n)
+    model = compile_model(n, case.support.torsional_damping_frame)
+    find_equilibria(case)  # compile before timing: warm figures
     rng = np.random.default_rng(1)
     y = np.concatenate([rng.normal(0, 1e-4, 5), [0.5, 2.0], rng.normal(0, 0.1, 7)])
     for rhs_base, _ in baselines.values():
@@ -130,8 +102,8 @@ def main() -> None:
     best_base = min(t_base.values())
     t_py = _best(lambda: [model.rhs(y, params) for _ in range(calls)], 3) / calls
     loop = 2_000_000
-    model.module.rhs_repeat(y, params, 0.0, 10)
-    t_loop = _best(lambda: model.module.rhs_repeat(y, params, 0.0, loop), 3) / loop
+    model.rhs_repeat(y, params, 10)
+    t_loop = _best(lambda: model.rhs_repeat(y, params, loop), 3) / loop
 
     starts = 100 if options.quick else 300
     repeat = 3 if options.quick else 30
@@ -145,37 +117,43 @@ def main() -> None:
         base_times = {}
         for cse, residual in residuals.items():
             # best of 3 like ours (best of `repeat`): this machine's timings vary by 2x
-            base_times[cse] = _best(lambda r=residual, c=this: baseline_equilibria(c, r, starts),
-                                    1 if options.quick else 3)  # fmt: skip
+            base_times[cse] = _best(
+                lambda r=residual, c=this: baseline_equilibria(c, r, starts),
+                1 if options.quick else 3,
+            )
             base_roots = baseline_equilibria(this, residual, starts)
             equilibria_rows.append(
-                (f"all equilibria, {label}: baseline cse={cse} ({starts} hybr starts), s",
-                 base_times[cse], f"found {len(base_roots)}")
-            )  # fmt: skip
+                (
+                    f"all equilibria, {label}: baseline cse={cse} ({starts} hybr starts), s",
+                    base_times[cse],
+                    f"found {len(base_roots)}",
+                )
+            )
         found = find_equilibria(this)
         t_ours = _best(lambda this=this: find_equilibria(this), repeat)
         equilibria_rows.append(
-            (f"all equilibria, {label}: ours (warm), s", t_ours,
-             f"found {len(found)}; {min(base_times.values()) / t_ours:.0f}x the faster baseline")
-        )  # fmt: skip
-
-    cold, ready, warm, foreground = cli_cold_and_warm()
+            (
+                f"all equilibria, {label}: ours (warm), s",
+                t_ours,
+                f"found {len(found)}; {min(base_times.values()) / t_ours:.0f}x the faster baseline",
+            )
+        )
 
     rows = [
         ("rhs evaluations / s, baseline lambdify default + linalg.solve", 1 / t_base[False], ""),
         ("rhs evaluations / s, baseline lambdify cse=True + linalg.solve", 1 / t_base[True], ""),
-        ("rhs evaluations / s, ours, compiled loop (one core)", 1 / t_loop,
-         f"{best_base / t_loop:.0f}x the faster baseline"),
-        ("rhs evaluations / s, ours, one Python call each", 1 / t_py,
-         f"{best_base / t_py:.0f}x the faster baseline"),
+        (
+            "rhs evaluations / s, ours, compiled loop (one core)",
+            1 / t_loop,
+            f"{best_base / t_loop:.0f}x the faster baseline",
+        ),
+        (
+            "rhs evaluations / s, ours, one Python call each",
+            1 / t_py,
+            f"{best_base / t_py:.0f}x the faster baseline",
+        ),
         *equilibria_rows,
-        ("CLI `ballbalancer equilibria` cold: imports, kernels compiled, drivers "
-         "interpreted, s", cold, "goal <= 4 s"),
-        ("  ... until the background warm-up has compiled the drivers, s", ready, ""),
-        ("CLI `ballbalancer equilibria` warm (compiled drivers), s", warm, "goal <= 1.5 s"),
-        ("CLI `ballbalancer equilibria` cold, compiling all in the foreground, s", foreground,
-         "BALLBALANCER_COMPILE=foreground"),
-    ]  # fmt: skip
+    ]
     print(f"reference case, n = {n}, machine: {os.cpu_count()} cores, {sys.version.split()[0]}")
     for label, value, note in rows:
         print(f"{label:<72} {value:>11.4g}  {note}")

@@ -22,7 +22,7 @@ import sympy as sp
 
 from ballbalancer import IntegratorOptions, reference_case, simulate, simulate_batch
 from ballbalancer.model import derive
-from ballbalancer.simulate._simulate import _scales
+from ballbalancer.transient import state_scales
 
 
 def baseline_rhs(n_balls: int):
@@ -42,7 +42,6 @@ def baseline_rhs(n_balls: int):
 
 
 def main() -> None:
-    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="10 s and 100 trajectories")
     options = parser.parse_args()
@@ -51,23 +50,32 @@ def main() -> None:
     case = reference_case()
     params = case.parameter_vector()
     settings = IntegratorOptions(method="dop853", rtol=1e-8)
-    atol = settings.rtol * settings.atol_scale * _scales(case, case.operation.speed)
+    atol = settings.rtol * settings.atol_scale * state_scales(case, case.operation.speed)
     y0 = np.zeros(14)
     y0[5:7] = np.radians([30.0, 75.0])
     t_eval = np.linspace(0.0, t_end, 1001)
 
     rhs = baseline_rhs(2)
     start = time.perf_counter()
-    base = scipy.integrate.solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=settings.rtol,
-                                     atol=atol, t_eval=t_eval, args=(params,))  # fmt: skip
+    base = scipy.integrate.solve_ivp(
+        rhs,
+        (0.0, t_end),
+        y0,
+        method="DOP853",
+        rtol=settings.rtol,
+        atol=atol,
+        t_eval=t_eval,
+        args=(params,),
+    )
     t_base = time.perf_counter() - start
 
     simulate(case, 1.0, options=settings)  # load the kernels
     runs = []
     for _ in range(3):
         start = time.perf_counter()
-        runs.append(simulate(case, t_end, initial={"beta": np.radians([30.0, 75.0])},
-                             options=settings))  # fmt: skip
+        runs.append(
+            simulate(case, t_end, initial={"beta": np.radians([30.0, 75.0])}, options=settings)
+        )
         runs[-1] = (time.perf_counter() - start, runs[-1])
     t_ours, ours = min(runs, key=lambda r: r[0])
     difference = np.abs(ours.states[-1] - base.y[:, -1]).max()
@@ -79,12 +87,13 @@ def main() -> None:
     t_batch = time.perf_counter() - start
     settled = sum(not math.isnan(r.settle_time) for r in batch)
 
-    print(f"reference case, {t_end:g} s from balls at 30°, 75°, rtol 1e-8; "
-          f"{os.cpu_count()} cores")  # fmt: skip
+    print(f"reference case, {t_end:g} s from balls at 30°, 75°, rtol 1e-8; {os.cpu_count()} cores")
     print(f"baseline lambdify(cse) + solve_ivp DOP853: {t_base:8.3f} s, nfev {base.nfev}")
-    print(f"ours, compiled DOP853 (warm):             {t_ours:8.4f} s, nfev {ours.nfev}, "
-          f"{t_base / t_ours:.0f}x the baseline (goal >= 100x); final states differ by "
-          f"{difference:.1e}")  # fmt: skip
+    print(
+        f"ours, compiled DOP853 (warm):             {t_ours:8.4f} s, nfev {ours.nfev}, "
+        f"{t_base / t_ours:.0f}x the baseline (goal >= 100x); final states differ by "
+        f"{difference:.1e}"
+    )
     print(
         f"{count} trajectories, simulate_batch on {os.cpu_count()} cores: {t_batch:.2f} s "
         f"({t_batch / count * 1e3:.1f} ms each; goal 1000 in <= 20 s); {settled} settled"

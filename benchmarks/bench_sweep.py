@@ -64,14 +64,14 @@ def time_baseline(case, points: int, starts: int) -> float:
     start = time.perf_counter()
     for flat in picks:
         i, j = divmod(int(flat), 100)
-        point = case.with_overrides({"balancer.tilt": float(axes[0].values[i]),
-                                     "operation.speed": float(axes[1].values[j])})  # fmt: skip
+        point = case.with_overrides(
+            {"balancer.tilt": float(axes[0].values[i]), "operation.speed": float(axes[1].values[j])}
+        )
         baseline_equilibria(point, residual, starts)
     return (time.perf_counter() - start) / points
 
 
 def main() -> None:
-    os.environ["BALLBALANCER_COMPILE"] = "foreground"  # time compiled code, not a first run
     parser = argparse.ArgumentParser()
     parser.add_argument("--sizes", default="25,50,100", help="grid sizes n (n x n points)")
     parser.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
@@ -80,9 +80,11 @@ def main() -> None:
     options = parser.parse_args()
     sizes = [int(s) for s in options.sizes.split(",")]
     case = reference_case()
-    print(f"reference case, n = {case.n_balls}; machine: {os.cpu_count()} cores, "
-          f"{sys.version.split()[0]}; {options.workers} Dask workers; load average "
-          f"{os.getloadavg()[0]:.2f} at start (other work skews every time)")  # fmt: skip
+    print(
+        f"reference case, n = {case.n_balls}; machine: {os.cpu_count()} cores, "
+        f"{sys.version.split()[0]}; {options.workers} Dask workers; load average "
+        f"{os.getloadavg()[0]:.2f} at start (other work skews every time)"
+    )
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -91,45 +93,55 @@ def main() -> None:
         # one cluster started and closed, so the first timed one does not pay this process's
         # one-off imports (distributed). Every timed cluster run starts fresh workers.
         run_sweep(case, map_axes(case, 2), folder / "warm.zarr", workers=0, progress=False)
-        run_sweep(case, map_axes(case, 2), folder / "warm2.zarr", workers=options.workers,
-                  progress=False)  # fmt: skip
+        run_sweep(
+            case, map_axes(case, 2), folder / "warm2.zarr", workers=options.workers, progress=False
+        )
         serial = time_sweep(case, sizes[0], 0, folder)
         rows.append((f"{sizes[0]} x {sizes[0]}", "serial", sizes[0] ** 2, serial))
         for size in sizes:
             seconds = time_sweep(case, size, options.workers, folder)
             rows.append((f"{size} x {size}", f"{options.workers} workers", size**2, seconds))
 
-    print(f"\n{'grid':<12}{'mode':<12}{'points':>8}{'seconds':>10}{'points/s':>10}"
-          f"{'ms/point':>10}")  # fmt: skip
+    print(f"\n{'grid':<12}{'mode':<12}{'points':>8}{'seconds':>10}{'points/s':>10}{'ms/point':>10}")
     for grid, mode, points, seconds in rows:
-        print(f"{grid:<12}{mode:<12}{points:>8}{seconds:>10.2f}{points / seconds:>10.0f}"
-              f"{1e3 * seconds / points:>10.3f}")  # fmt: skip
+        print(
+            f"{grid:<12}{mode:<12}{points:>8}{seconds:>10.2f}{points / seconds:>10.0f}"
+            f"{1e3 * seconds / points:>10.3f}"
+        )
     cluster_rows = [(p, s) for _, mode, p, s in rows if mode != "serial"]
     if len(cluster_rows) >= 2:
         points, seconds = np.array(cluster_rows, dtype=float).T
         slope, intercept = np.polyfit(points, seconds, 1)
         fitted = intercept + slope * points
         worst = float(np.max(np.abs(fitted - seconds) / seconds))
-        print(f"\nlinear fit over the cluster runs: {intercept:.2f} s fixed (cluster start, "
-              f"worker imports, close) + {1e3 * slope:.3f} ms per point ({1 / slope:.0f} "
-              f"points/s); largest deviation from the line {100 * worst:.1f} %")  # fmt: skip
+        print(
+            f"\nlinear fit over the cluster runs: {intercept:.2f} s fixed (cluster start, "
+            f"worker imports, close) + {1e3 * slope:.3f} ms per point ({1 / slope:.0f} "
+            f"points/s); largest deviation from the line {100 * worst:.1f} %"
+        )
         for k in range(1, len(points)):
             step = (seconds[k] - seconds[k - 1]) / (points[k] - points[k - 1])
-            print(f"  marginal cost {points[k - 1]:.0f} -> {points[k]:.0f} points: "
-                  f"{1e3 * step:.3f} ms per point")  # fmt: skip
+            print(
+                f"  marginal cost {points[k - 1]:.0f} -> {points[k]:.0f} points: "
+                f"{1e3 * step:.3f} ms per point"
+            )
 
     per_point = time_baseline(case, options.baseline_points, options.starts)
     extrapolated = per_point * 100 * 100
-    print(f"\nbaseline (scipy.optimize.root, {options.starts} hybr starts, equilibria only): "
-          f"{per_point:.3f} s per point over {options.baseline_points} points; "
-          f"100 x 100 extrapolated: {extrapolated:.0f} s = {extrapolated / 3600:.2f} h "
-          "on one core")  # fmt: skip
+    print(
+        f"\nbaseline (scipy.optimize.root, {options.starts} hybr starts, equilibria only): "
+        f"{per_point:.3f} s per point over {options.baseline_points} points; "
+        f"100 x 100 extrapolated: {extrapolated:.0f} s = {extrapolated / 3600:.2f} h "
+        "on one core"
+    )
     big = [s for grid, mode, _, s in rows if grid == "100 x 100" and mode != "serial"]
     if big:
-        print(f"100 x 100 sweep: {big[0]:.1f} s (goal <= {GOAL_100:.0f} s on 2 cores): "
-              f"{extrapolated / big[0]:.0f}x faster than the baseline on one core, "
-              f"{extrapolated / options.workers / big[0]:.0f}x than the baseline spread "
-              f"perfectly over {options.workers} cores")  # fmt: skip
+        print(
+            f"100 x 100 sweep: {big[0]:.1f} s (goal <= {GOAL_100:.0f} s on 2 cores): "
+            f"{extrapolated / big[0]:.0f}x faster than the baseline on one core, "
+            f"{extrapolated / options.workers / big[0]:.0f}x than the baseline spread "
+            f"perfectly over {options.workers} cores"
+        )
     if not math.isfinite(per_point):
         raise SystemExit("baseline failed")
 

@@ -11,7 +11,7 @@ import pytest
 TESTS = Path(__file__).parent
 INVALID_DIR = TESTS / "cases" / "invalid"
 EXAMPLES_REFERENCE = TESTS.parent / "examples" / "reference.toml"
-PACKAGED_REFERENCE = Path(str(files("ballbalancer") / "data" / "reference.toml"))
+PACKAGED_REFERENCE = Path(str(files("ballbalancer.case") / "reference.toml"))
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from ballbalancer.model import PARAMETER_NAMES, derive
+from ballbalancer.case import PARAMETER_NAMES
+from ballbalancer.model import derive
 
 SEED = 20261213
 

@@ -27,7 +27,7 @@ from ballbalancer import (
     load_case,
     reference_case,
 )
-from ballbalancer._units import DIMENSIONS, to_si
+from ballbalancer.case import DIMENSIONS, to_si
 
 SYMBOLS = "m eps psi m_b R k c k_T c_T c_b J_T J_p theta omega e_z e_x e_y".split()
 
@@ -183,7 +183,9 @@ def test_sections_store_si_floats() -> None:
     balancer = Balancer(np.int64(3), 0.01, 0.05, 0.0, 0.0)  # type: ignore[arg-type]
     assert type(balancer.balls) is int and balancer.balls == 3
     assert (balancer.axial_offset, balancer.radial_offset_x, balancer.radial_offset_y) == (0, 0, 0)
-    assert Support(1e4, 0, 1e3, 0).torsional_damping_frame == "rotating"
+    assert Support(1e4, 0, 1e3, 0, "stationary").torsional_damping_frame == "stationary"
+    with pytest.raises(TypeError, match="torsional_damping_frame"):
+        Support(1e4, 0, 1e3, 0)  # type: ignore[call-arg]  # no silent default frame
 
 
 def test_polar_inertia_triangle_inequality() -> None:
@@ -259,10 +261,21 @@ def test_optional_keys_default() -> None:
     data = reference_case().to_dict()
     for key in ("axial_offset", "radial_offset_x", "radial_offset_y"):
         del data["balancer"][key]
-    del data["support"]["torsional_damping_frame"]
     case = Case.from_dict(data)
-    assert case.support.torsional_damping_frame == "rotating"
     assert case.parameter_values()["e_z"] == 0.0
+    assert case.balancer == reference_case().balancer
+
+
+def test_the_damping_frame_is_never_assumed() -> None:
+    """Which tilt rates c_T acts on changes stability verdicts: a case must say."""
+    data = reference_case().to_dict()
+    del data["support"]["torsional_damping_frame"]
+    with pytest.raises(CaseError) as info:
+        Case.from_dict(data)
+    err = info.value
+    assert (err.section, err.key) == ("support", "torsional_damping_frame")
+    assert "missing required key; it must be 'rotating' or 'stationary'" in str(err)
+    assert "c_T·ω" in str(err)  # the message says what the choice means
 
 
 # --- overrides ------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from _invalid_corpus import EXAMPLES_REFERENCE, INVALID_DIR, Expectation, invalid_case_params
 from ballbalancer import Case
-from ballbalancer.cli import EXIT_INVALID, _load_case_or_exit, app
+from ballbalancer.cli import EXIT_INVALID, app, load_case_or_exit
 
 runner = CliRunner()
 
@@ -88,13 +88,13 @@ def test_check_directory(tmp_path: Path) -> None:
     assert result.stderr.startswith("error: cannot read case file")
 
 
-def test_load_case_or_exit() -> None:
-    case = _load_case_or_exit(EXAMPLES_REFERENCE, ["balancer.tilt=2 deg"])
+def testload_case_or_exit() -> None:
+    case = load_case_or_exit(EXAMPLES_REFERENCE, ["balancer.tilt=2 deg"])
     assert isinstance(case, Case)
     assert case.balancer.tilt == pytest.approx(0.03490658503988659)
-    assert _load_case_or_exit(str(EXAMPLES_REFERENCE), {"balancer.balls": "4"}).n_balls == 4
+    assert load_case_or_exit(str(EXAMPLES_REFERENCE), {"balancer.balls": "4"}).n_balls == 4
     with pytest.raises(typer.Exit) as info:
-        _load_case_or_exit(INVALID_DIR / "zero_mass.toml", None)
+        load_case_or_exit(INVALID_DIR / "zero_mass.toml", None)
     assert info.value.exit_code == 2
 
 

@@ -1,4 +1,4 @@
-"""``ballbalancer compile``: solvers compiled ahead of use; first runs then use them."""
+"""``ballbalancer compile``: solvers compiled ahead of use; first runs then only load them."""
 
 import json
 import os
@@ -12,21 +12,35 @@ REFERENCE = Path(__file__).resolve().parents[1] / "examples" / "reference.toml"
 
 
 def _run(args: list[str], cache: Path) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if k != "BALLBALANCER_COMPILE"}
-    env["BALLBALANCER_CACHE_DIR"] = str(cache)
-    return subprocess.run([sys.executable, "-m", "ballbalancer", *args], capture_output=True,
-                          text=True, env=env, timeout=600)  # fmt: skip
+    env = dict(os.environ, BALLBALANCER_CACHE_DIR=str(cache))
+    return subprocess.run(
+        [sys.executable, "-m", "ballbalancer", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
 
 
-def test_compiled_ahead_then_the_first_run_is_compiled(tmp_path) -> None:
+def test_compiled_ahead_then_the_first_run_only_loads(tmp_path) -> None:
     done = _run(["compile", "--balls", "1", "--task", "equilibria"], tmp_path)
     assert done.returncode == 0, done.stderr
     assert "equilibria" in done.stdout
-    assert list(tmp_path.glob("*n1_rotating_core*.equilibria.ready"))
+    assert list((tmp_path / "numba").glob("prepared-equilibria-*"))
+    assert list((tmp_path / "kernels").glob("n1-rotating-equilibria-*.o"))
     found = _run(["equilibria", str(REFERENCE), "--set", "balancer.balls=1", "--json"], tmp_path)
     assert found.returncode == 0, found.stderr
+    assert "compiling" not in found.stderr  # no first-use notice: nothing left to compile
     assert json.loads(found.stdout)["counters"]["drivers"] == "compiled"
-    assert not list(tmp_path.glob("*.lock"))  # no background warm-up was needed
+
+
+def test_a_first_run_says_it_compiles(tmp_path) -> None:
+    found = _run(["equilibria", str(REFERENCE), "--json"], tmp_path)
+    assert found.returncode == 0, found.stderr
+    assert "note: compiling the equilibrium solver (once per machine)" in found.stderr
+    assert json.loads(found.stdout)["status"] == "successful"
+    again = _run(["equilibria", str(REFERENCE), "--json"], tmp_path)
+    assert again.stderr == ""
 
 
 @pytest.mark.parametrize(
@@ -43,11 +57,9 @@ def test_bad_options_are_named(args, message, tmp_path) -> None:
     assert f"error: {message}" in done.stderr
 
 
-def test_compile_task_leaves_the_callers_policy(monkeypatch) -> None:
-    from ballbalancer.compiled._warmup import compile_task
+def test_compile_task_names_the_tasks() -> None:
+    from ballbalancer.compiled import compile_task
 
-    monkeypatch.setenv("BALLBALANCER_COMPILE", "interpreted")
     compile_task(2, "rotating", "equilibria")
-    assert os.environ["BALLBALANCER_COMPILE"] == "interpreted"
     with pytest.raises(ValueError, match="task = 'fly': must be one of"):
         compile_task(2, "rotating", "fly")

@@ -6,8 +6,9 @@ import pytest
 import sympy as sp
 from typer.testing import CliRunner
 
+from ballbalancer.case import PARAMETER_NAMES
 from ballbalancer.cli import app
-from ballbalancer.model import PARAMETER_NAMES, derive
+from ballbalancer.model import derive
 
 runner = CliRunner()
 

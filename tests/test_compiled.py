@@ -5,17 +5,16 @@ import pytest
 import sympy as sp
 
 from ballbalancer import reference_case
-from ballbalancer.compiled import compile_model
-from ballbalancer.compiled._assemble import (
-    FRAMES,
-    PARTS,
+from ballbalancer.case import FRAMES, PARAMETER_NAMES
+from ballbalancer.compiled import KERNEL_VERSION, PARTS, compile_model
+from ballbalancer.compiled._machine import load_kernels
+from ballbalancer.compiled._sources import (
     SHIPPED_BALLS,
-    model_key,
-    recorded_key,
+    part_source,
+    recorded_version,
     shipped_path,
 )
-from ballbalancer.compiled._model import _source_hash, kernel_cache_dir
-from ballbalancer.model import PARAMETER_NAMES, characteristic_distance, derive
+from ballbalancer.model import characteristic_distance, derive
 from helpers import SEED, kernel_arguments, numeric_model, random_parameters, random_state
 
 
@@ -81,7 +80,7 @@ def _central_difference(func, x: np.ndarray, steps: np.ndarray) -> np.ndarray:
 
 
 def test_equilibrium_jacobian_matches_finite_differences(rng) -> None:
-    compiled = compile_model(2)
+    compiled = compile_model(2, "rotating")
     params = random_parameters(rng)
     q, _ = random_state(rng, 2)
     steps = np.array([1e-7] * 3 + [1e-6] * 4)
@@ -115,7 +114,7 @@ def test_linearisation_matches_finite_differences_of_the_equations_of_motion(fra
 
 
 def test_ball_relabelling_permutes_the_equations(rng) -> None:
-    compiled = compile_model(3)
+    compiled = compile_model(3, "rotating")
     params = random_parameters(rng)
     q, _ = random_state(rng, 3)
     order = [0, 1, 2, 3, 4, 7, 5, 6]
@@ -130,38 +129,55 @@ def test_ball_relabelling_permutes_the_equations(rng) -> None:
 
 
 def test_kernel_cache_is_keyed_and_reused(tmp_path, monkeypatch) -> None:
-    model = compile_model(2)
-    assert model.path.parent == kernel_cache_dir() or "ballbalancer-kernels" in str(model.path)
-    assert _source_hash() in model.path.name
-    assert compile_model(2) is model  # in-process cache
-    source = model.path.read_text()
-    assert "Do not edit" in source and "def equilibrium_py(q, p, E, J)" in source
+    """Machine code is cached by the kernels' text and the target, and loaded next time."""
     monkeypatch.setenv("BALLBALANCER_CACHE_DIR", str(tmp_path))
-    assert kernel_cache_dir() == tmp_path
+    source, derived = part_source(2, "rotating", "equilibria")
+    assert not derived  # shipped
+    first = load_kernels(source, "n2-rotating-equilibria", ("residual",))
+    (cached,) = (tmp_path / "kernels").glob("n2-rotating-equilibria-*.o")
+    second = load_kernels(source, "n2-rotating-equilibria", ("residual",))
+    assert (first.compiled, second.compiled) == (True, False)
+    edited = source + "\n# another text\n"
+    assert load_kernels(edited, "n2-rotating-equilibria", ("residual",)).compiled  # new key
+    assert len(list((tmp_path / "kernels").glob("*.o"))) == 2
+    cached.write_bytes(cached.read_bytes()[:-10])  # a damaged file is compiled again
+    assert load_kernels(source, "n2-rotating-equilibria", ("residual",)).compiled
+    model = compile_model(2, "rotating")
+    assert compile_model(2, "rotating") is model  # in-process cache
 
 
 def test_invalid_requests() -> None:
     with pytest.raises(ValueError, match="n_balls = 0: must be a whole number >= 1"):
-        compile_model(0)
+        compile_model(0, "rotating")
     with pytest.raises(ValueError, match="torsional_damping_frame = 'inertial'"):
         compile_model(2, "inertial")
 
 
 def test_shipped_kernels_are_current() -> None:
-    """Every shipped kernels file was generated from the present model and generator
-    (else: ``python -m ballbalancer.compiled._codegen``); stale ones would be ignored."""
+    """Every shipped kernels file is of the present kernel version (else they would be
+    derived again: ``python -m ballbalancer.compiled._codegen`` rewrites them)."""
     for n_balls in SHIPPED_BALLS:
         for frame in FRAMES:
             for part in PARTS:
                 path = shipped_path(n_balls, frame, part)
                 assert path.exists(), path
-                assert recorded_key(path.read_text()) == model_key(), f"{path.name} is stale"
+                assert recorded_version(path.read_text()) == KERNEL_VERSION, path.name
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("part", PARTS)
+def test_regenerated_kernels_of_one_ball_equal_the_shipped_text(frame, part) -> None:
+    """The generator run now gives the shipped n = 1 kernels character for character: a
+    change of the model or the generator without a new ``KERNEL_VERSION`` fails here."""
+    from ballbalancer.compiled._codegen import kernel_sources
+
+    assert kernel_sources(1, frame, part) == shipped_path(1, frame, part).read_text()
 
 
 def _kernel_functions(text: str) -> dict:
     namespace: dict = {}
     exec(compile(text, "<kernels>", "exec"), namespace)
-    return {name: f for name, f in namespace.items() if name.endswith("_py")}
+    return {n: f for n, f in namespace.items() if callable(f) and n != "math" and n[0] != "_"}
 
 
 def _check_shipped_equal_derived(n_balls: int, frame: str, part: str, rng) -> None:
@@ -181,8 +197,9 @@ def _check_shipped_equal_derived(n_balls: int, frame: str, part: str, rng) -> No
                 np.testing.assert_allclose(x, y, rtol=1e-12, atol=tolerance, err_msg=f"{name}: {a}")
 
 
-def test_shipped_kernels_equal_a_fresh_derivation(rng) -> None:
-    _check_shipped_equal_derived(2, "rotating", "core", rng)
+@pytest.mark.parametrize("part", ["equilibria", "transient"])
+def test_shipped_kernels_equal_a_fresh_derivation(part, rng) -> None:
+    _check_shipped_equal_derived(2, "rotating", part, rng)
 
 
 @pytest.mark.slow

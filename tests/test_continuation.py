@@ -17,10 +17,14 @@ from ballbalancer import (
     response_curve,
     stability_map,
 )
-from ballbalancer.analysis import point_summary, whirl_without_balancer
-from ballbalancer.analysis._continuation import _crossings, _Tracer, parameter_index
-from ballbalancer.analysis._equilibria import _distances
-from ballbalancer.analysis._scales import scales_of
+from ballbalancer.analysis import (
+    parameter_index,
+    point_summary,
+    scaled_distances,
+    scales_of,
+    whirl_without_balancer,
+)
+from ballbalancer.analysis._continuation import _crossings, _Tracer
 from ballbalancer.cli import app
 
 CASE = reference_case()
@@ -73,11 +77,16 @@ def test_branches_pass_through_every_equilibrium_at_sample_points() -> None:
         speed = ratio * omega_c
         crossings = []
         for b in found.branches:
-            z = np.column_stack([b.states / tracer.var_scale, b.parameter / tracer.lam_scale])
+            z = np.column_stack(
+                [b.states / tracer.problem.variable_scale, b.parameter / tracer.lam_scale]
+            )
             crossings += _crossings(tracer, z, speed)
         reference = find_equilibria(CASE.with_overrides({"operation.speed": speed}))
         for e in reference:
-            assert _distances(np.array(crossings), e.coordinates, scales).min() < 1e-7, (ratio, e)
+            assert scaled_distances(np.array(crossings), e.coordinates, scales).min() < 1e-7, (
+                ratio,
+                e,
+            )
 
 
 def test_stability_along_branches_matches_the_equilibria() -> None:

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from ballbalancer.model import PARAMETER_NAMES, derive, identical, symbols_for
+from ballbalancer.case import PARAMETER_NAMES
+from ballbalancer.model import derive, identical, symbols_for
 from helpers import SEED, numeric_model, random_parameters, random_state
 
 

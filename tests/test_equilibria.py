@@ -9,8 +9,7 @@ import scipy.optimize
 from typer.testing import CliRunner
 
 from ballbalancer import RESULTS, Case, SearchOptions, find_equilibria, reference_case
-from ballbalancer.analysis._equilibria import _canonical, _cluster, _distances
-from ballbalancer.analysis._scales import scales_of
+from ballbalancer.analysis import canonical_states, cluster_roots, scaled_distances, scales_of
 from ballbalancer.cli import app
 from ballbalancer.compiled import compile_model
 from planar_reference import balanced_max_real
@@ -119,7 +118,7 @@ def test_continuum_of_balanced_states_for_three_planar_balls() -> None:
 
 def test_relabelled_equilibria_are_equilibria_with_the_same_spectrum() -> None:
     case = reference_case().with_overrides({"balancer.balls": 3, "balancer.tilt": "3 deg"})
-    model = compile_model(3)
+    model = compile_model(3, "rotating")
     params = case.parameter_vector()
     for e in find_equilibria(case):
         for order in ([0, 1, 2, 3, 4, 6, 5, 7], [0, 1, 2, 3, 4, 7, 6, 5]):
@@ -213,7 +212,7 @@ def _brute_force(case: Case, starts: int, rng: np.random.Generator) -> list[np.n
         residual = np.max(np.abs(model.residual(sol.x, params)) / scales.residual)
         if sol.success and residual < 1e-9 and np.all(np.abs(sol.x[3:5]) <= math.pi / 2):
             roots.append(sol.x)
-    return [q for q, _ in _cluster(_canonical(np.array(roots)), scales)] if roots else []
+    return [q for q, _ in cluster_roots(canonical_states(np.array(roots)), scales)] if roots else []
 
 
 @pytest.mark.slow
@@ -232,7 +231,7 @@ def test_none_missed_against_brute_force_multistart() -> None:
         ours = np.array([e.coordinates for e in found])
         scales = scales_of(case)
         for root in brute:
-            assert _distances(ours, root, scales).min() < 1e-6, (case, root)
+            assert scaled_distances(ours, root, scales).min() < 1e-6, (case, root)
             total += 1
     assert total >= 60  # the comparison is not vacuous
 

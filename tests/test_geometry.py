@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from ballbalancer.case import PARAMETER_NAMES
 from ballbalancer.model import (
-    PARAMETER_NAMES,
     characteristic_distance,
     characteristic_terms,
     derive,

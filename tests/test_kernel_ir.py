@@ -1,6 +1,5 @@
 """Kernels emitted as LLVM IR (compiled._kernel_ir) against the same Python compiled by numba."""
 
-import linecache
 import math
 import textwrap
 
@@ -9,35 +8,45 @@ import numpy as np
 import pytest
 from numba.core.errors import TypingError
 
-from ballbalancer.compiled._assemble import KERNEL_MARK
-from ballbalancer.compiled._kernel_ir import KernelSyntaxError, kernel, parse_kernel
-from ballbalancer.compiled._model import _load_part
+from ballbalancer.compiled import KERNELS, KernelTable, compile_model
+from ballbalancer.compiled._kernel_ir import KernelSyntaxError, emit_kernels, parse_kernel
+from ballbalancer.compiled._kernels import equilibrium, residual
+from ballbalancer.compiled._machine import load_kernels, python_kernel
+from ballbalancer.compiled._sources import part_source
 from helpers import SEED, kernel_arguments
 
 
-def _kernels(module) -> list[str]:
-    """The kernels defined in ``module`` (not those it imports from the core module)."""
-    found = vars(module)
-    return sorted(n for n, v in found.items() if hasattr(v, KERNEL_MARK) and f"{n}_py" in found)
+def _functions(text: str) -> dict:
+    namespace: dict = {"math": math}
+    exec(compile(text, "<kernels>", "exec"), namespace)
+    return {k: v for k, v in namespace.items() if callable(v) and k != "math" and k[0] != "_"}
 
 
-@pytest.mark.parametrize(("n_balls", "frame", "part"), [(2, "rotating", "core"),
-                         (2, "rotating", "linear"), (2, "rotating", "transient"),
-                         (3, "stationary", "transient")])  # fmt: skip
+@pytest.mark.parametrize(
+    ("n_balls", "frame", "part"),
+    [
+        (2, "rotating", "equilibria"),
+        (2, "rotating", "continuation"),
+        (2, "rotating", "linear"),
+        (2, "rotating", "transient"),
+        (3, "stationary", "transient"),
+    ],
+)
 def test_ir_kernels_equal_numba_compiled_python_bit_for_bit(n_balls, frame, part) -> None:
     """The IR emitter does what numba does with the kernel's Python: identical results."""
-    _, module = _load_part(n_balls, frame, part)
+    model = compile_model(n_balls, frame)
+    source, _ = part_source(n_balls, frame, part)
+    functions = _functions(source)
+    assert set(functions) == {k.name for k in KERNELS if k.part == part}
     rng = np.random.default_rng(SEED)
-    names = _kernels(module)
-    assert names, "no kernels in the module"
-    for name in names:
-        python = getattr(module, f"{name}_py")
+    for name, python in functions.items():
         reference = numba.njit(error_model="numpy")(python)
+        machine = model.kernel(name)
         for _ in range(3):
             args, ir_args, inputs = kernel_arguments(python, n_balls, rng)
             numba_args = [v.copy() if isinstance(v, np.ndarray) else v for v in ir_args]
             python_args = [v.copy() if isinstance(v, np.ndarray) else v for v in ir_args]
-            getattr(module, f"call_{name}")(*ir_args)
+            machine(*ir_args)
             reference(*numba_args)
             python(*python_args)
             for a, ours, theirs, plain in zip(args, ir_args, numba_args, python_args, strict=True):
@@ -50,19 +59,17 @@ def test_ir_kernels_equal_numba_compiled_python_bit_for_bit(n_balls, frame, part
                 np.testing.assert_allclose(ours, plain, rtol=1e-13, atol=tolerance, err_msg=name)
 
 
-def _compile(source: str):
-    """The intrinsic of a kernel given as text (registered with linecache for inspect)."""
+def _compile(source: str, args: tuple[str, ...]):
+    """A kernel given as text, compiled to machine code, as a Python function."""
     text = textwrap.dedent(source)
-    filename = f"<kernel {len(linecache.cache)}>"
-    linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
-    namespace: dict = {"math": math}
-    exec(compile(text, filename, "exec"), namespace)
-    return kernel(next(v for k, v in namespace.items() if k.endswith("_py")))
+    name = parse_kernel(text).name
+    loaded = load_kernels(text, f"test-{name}", (name,))
+    return python_kernel(loaded.addresses[name], name, args, ("out",)), loaded
 
 
 def test_integer_powers_constants_and_functions() -> None:
     source = """
-    def demo_py(q, p, out):
+    def demo(q, p, out):
         x = q[0]
         y = q[1]
         out[:] = 0.0
@@ -70,19 +77,17 @@ def test_integer_powers_constants_and_functions() -> None:
         out[1] = math.sqrt(y) + math.exp(x) + math.log(y) + math.atan2(x, y) + math.pi
         out[2] = x**0.5 + (+x) - (-y)
     """
-    demo = _compile(source)
-
-    @numba.njit
-    def run(q, p, out):
-        demo(q, p, out)
-
+    demo, _ = _compile(source, ("q", "p", "out"))
     q = np.array([1.7, 0.3])
     out = np.full(4, np.nan)
-    run(q, np.zeros(1), out)
+    demo(q, np.zeros(1), out)
     x, y = q
-    np.testing.assert_allclose(out[:3], [x**3 + x**-2 - y / 2,
-                               np.sqrt(y) + np.exp(x) + np.log(y) + np.arctan2(x, y) + np.pi,
-                               np.sqrt(x) + x + y], rtol=1e-15)  # fmt: skip
+    expected = [
+        x**3 + x**-2 - y / 2,
+        np.sqrt(y) + np.exp(x) + np.log(y) + np.arctan2(x, y) + np.pi,
+        np.sqrt(x) + x + y,
+    ]
+    np.testing.assert_allclose(out[:3], expected, rtol=1e-15)
     assert out[3] == 0.0  # the whole-array fill
 
 
@@ -97,31 +102,63 @@ def test_integer_powers_constants_and_functions() -> None:
         ("out[0] = other[0]", "'other' is not an argument"),
         ("out[0] = q[0 + 1]", "indices must be integer literals"),
         ("out[0] += 1.0", "only single assignments are allowed"),
+        ("out[0] = q", r"only \['omega_d'\] are numbers"),
     ],
 )
 def test_unsupported_constructs_are_named(body: str, message: str) -> None:
-    source = f"def bad_py(q, out):\n    {body}\n"
-    demo = _compile(source)
-
-    @numba.njit
-    def run(q, out):
-        demo(q, out)
-
-    with pytest.raises((KernelSyntaxError, TypingError), match=message) as raised:
-        parse_kernel(source)
-        run(np.zeros(2), np.zeros(2))
+    source = f"def bad(q, out):\n    {body}\n"
+    with pytest.raises(KernelSyntaxError, match=message) as raised:
+        emit_kernels(source, "bad")
     assert "kernel bad" in str(raised.value)
 
 
-def test_argument_types_are_checked() -> None:
-    _, module = _load_part(2, "rotating", "core")
-    q = np.zeros(7)
-    p = np.ones(17)
-    with pytest.raises(TypingError, match="J must be a C-contiguous float64 2-d array"):
-        module.call_equilibrium(q, p, np.empty(7), np.empty((7, 7), order="F"))
-    with pytest.raises(TypingError, match="E must be a C-contiguous float64 1-d array"):
-        module.call_equilibrium(q, p, np.empty(7, dtype=np.float32), np.empty((7, 7)))
+def test_argument_types_are_checked_when_a_driver_compiles() -> None:
+    @numba.njit
+    def fortran_order(kernels, q, p):
+        equilibrium(kernels, q, p, np.empty(7), np.empty((7, 7)).T)
+
+    @numba.njit
+    def single_precision(kernels, q, p):
+        residual(kernels, q, p, np.empty(7, dtype=np.float32))
+
+    @numba.njit
+    def matrix_for_vector(kernels, q, p):
+        residual(kernels, q, p, np.empty((7, 1)))
+
+    @numba.njit
+    def wrong_count(kernels, q, p):
+        residual(kernels, q, p)
+
+    @numba.njit
+    def no_table(q, p):
+        residual(3, q, p, np.empty(7))
+
+    kernels = compile_model(2, "rotating").kernels("equilibria")
+    q, p = np.zeros(7), np.ones(17)
+    cases = [
+        (fortran_order, "J must be a C-contiguous float64 2-d array"),
+        (single_precision, "E must be a C-contiguous float64 1-d array"),
+        (matrix_for_vector, "E must be a C-contiguous float64 1-d array"),
+        (wrong_count, "kernel residual takes 3 arguments, got 2"),
+    ]
+    for driver, message in cases:
+        with pytest.raises(TypingError, match=message):
+            driver(kernels, q, p)
+    with pytest.raises(TypingError, match="the first argument must be a KernelTable"):
+        no_table(q, p)
+    assert isinstance(kernels, KernelTable)
+
+
+def test_argument_types_are_checked_from_python() -> None:
+    model = compile_model(2, "rotating")
+    q, p = np.zeros(7), np.ones(17)
+    with pytest.raises(TypeError, match="J must be a C-contiguous float64 2-d array"):
+        model.kernel("equilibrium")(q, p, np.empty(7), np.empty((7, 7), order="F"))
+    with pytest.raises(TypeError, match="E must be a C-contiguous float64 1-d array"):
+        model.kernel("equilibrium")(q, p, np.empty(7, dtype=np.float32), np.empty((7, 7)))
     read_only = np.empty(7)
     read_only.setflags(write=False)
-    with pytest.raises(TypingError, match=r"E must be .* \(writable\)"):
-        module.call_residual(q, p, read_only)
+    with pytest.raises(TypeError, match=r"E must be .* \(writable\)"):
+        model.kernel("residual")(q, p, read_only)
+    with pytest.raises(TypeError, match="takes 3 arguments"):
+        model.kernel("residual")(q, p)

@@ -5,7 +5,7 @@ import pytest
 
 from ballbalancer.compiled._linalg import (
     cholesky_factor,
-    cholesky_solve,
+    cholesky_solve_columns,
     cholesky_substitute,
     lu_determinant_sign,
     lu_solve,
@@ -38,14 +38,16 @@ def test_cholesky_solve() -> None:
         matrix = factor @ factor.T + size * np.eye(size)
         rhs = rng.normal(size=size)
         out, work = np.empty(size), np.empty((size, size))
-        assert cholesky_solve(matrix, rhs, out, work)
+        assert cholesky_factor(matrix, work)
+        cholesky_substitute(work, rhs, out)
         np.testing.assert_allclose(out, np.linalg.solve(matrix, rhs), rtol=1e-10)
     indefinite = np.diag([1.0, -1.0])
-    assert not cholesky_solve(indefinite, np.ones(2), np.empty(2), np.empty((2, 2)))
+    assert not cholesky_factor(indefinite, np.empty((2, 2)))
 
 
 def test_cholesky_factor_once_substitute_many() -> None:
-    """The factor is numpy's; substituting with it equals the one-shot solve bit for bit."""
+    """The factor is numpy's; substituting with it column by column equals the solve of all
+    columns at once bit for bit."""
     rng = np.random.default_rng(4)
     size = 9
     factor = rng.normal(size=(size, size))
@@ -53,10 +55,11 @@ def test_cholesky_factor_once_substitute_many() -> None:
     work = np.empty((size, size))
     assert cholesky_factor(matrix, work)
     np.testing.assert_allclose(np.tril(work), np.linalg.cholesky(matrix), rtol=1e-12)
-    for _ in range(3):
-        rhs = rng.normal(size=size)
-        out, once = np.empty(size), np.empty(size)
-        cholesky_substitute(work, rhs, out)
-        cholesky_solve(matrix, rhs, once, np.empty((size, size)))
-        np.testing.assert_array_equal(out, once)
+    columns = rng.normal(size=(size, 3))
+    together = np.empty((size, 3))
+    assert cholesky_solve_columns(matrix, columns, together, np.empty((size, size)))
+    for j in range(3):
+        out = np.empty(size)
+        cholesky_substitute(work, columns[:, j].copy(), out)
+        np.testing.assert_array_equal(out, together[:, j])
     assert not cholesky_factor(-matrix, work)

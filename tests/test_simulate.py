@@ -35,7 +35,7 @@ def _canonical(q: np.ndarray) -> np.ndarray:
 
 def test_same_steps_and_answer_as_scipy_dop853() -> None:
     """Our compiled DOP853 against scipy.integrate.solve_ivp(method="DOP853")."""
-    model = compile_model(2)
+    model = compile_model(2, "rotating")
     params = CASE.parameter_vector()
     options = IntegratorOptions(method="dop853", rtol=1e-8, first_step=1e-4)
     ours = simulate(CASE, 2.0, samples=201, options=options)
@@ -62,9 +62,9 @@ def test_same_steps_and_answer_as_scipy_dop853() -> None:
 
 
 def _scales(case) -> np.ndarray:
-    from ballbalancer.simulate._simulate import _scales as scales
+    from ballbalancer.transient import state_scales
 
-    return scales(case, case.operation.speed)
+    return state_scales(case, case.operation.speed)
 
 
 def _jacobi_integral():
@@ -137,7 +137,7 @@ def test_transient_ends_on_the_stable_equilibrium(start) -> None:
 def test_decay_rate_equals_the_largest_real_eigenvalue() -> None:
     """A small perturbation along the slowest mode decays as exp(max Re λ · t)."""
     equilibrium = find_equilibria(CASE).stable[0]
-    model = compile_model(2)
+    model = compile_model(2, "rotating")
     params = CASE.parameter_vector()
     matrix = model.equilibrium_state_matrix(equilibrium.coordinates, params)
     values, left, right = scipy.linalg.eig(matrix, left=True, right=True)

@@ -19,7 +19,6 @@ from typer.testing import CliRunner
 
 import ballbalancer.sweep._run as sweep_run
 from ballbalancer import RESULTS, Case, __version__, reference_case
-from ballbalancer._cli_sweep import register
 from ballbalancer.analysis import MAP_FIELDS, summary_vector
 from ballbalancer.cli import app
 from ballbalancer.sweep import (
@@ -32,18 +31,8 @@ from ballbalancer.sweep import (
 )
 from ballbalancer.sweep._store import block_points, chunk_blocks
 
-# The CLI module may not register the command yet; register() adds it once only.
-_IN_CLI = any(info.name == "sweep" for info in app.registered_commands)
-register(app)
 runner = CliRunner()
-
-# `python -m ballbalancer`, or where cli.py does not register the command yet, the same with
-# the command registered first.
-LAUNCHER = (
-    "from ballbalancer.cli import app, main; from ballbalancer._cli_sweep import register; "
-    "register(app); main()"
-)
-COMMAND = [sys.executable, "-m", "ballbalancer"] if _IN_CLI else [sys.executable, "-c", LAUNCHER]
+COMMAND = [sys.executable, "-m", "ballbalancer"]
 FIELDS = [f.name for f in MAP_FIELDS]
 SPEED = "operation.speed=100:500:6"
 TILT = "balancer.tilt=0 deg:3 deg:4"
@@ -317,9 +306,7 @@ def test_run_sweep_option_errors(tmp_path: Path) -> None:
     assert not list(tmp_path.iterdir())
 
 
-def test_register_is_idempotent() -> None:
-    register(app)
-    register(app)
+def test_sweep_is_a_command_of_the_app() -> None:
     names = [info.name for info in app.registered_commands]
     assert names.count("sweep") == 1
 

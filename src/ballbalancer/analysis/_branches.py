@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._case import Case
 from .._names import ROTOR_COORDINATE_NAMES, coordinate_names
+from .._results import ReadOnlyArrays
 from .._status import RESULTS
+from ..case import Case, flatten
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["Bifurcation", "Branch", "BranchSet", "ContinuationOptions"]
 
@@ -57,8 +63,8 @@ class ContinuationOptions:
                 )
 
 
-@dataclass(frozen=True)
-class Bifurcation:
+@dataclass(frozen=True, eq=False)
+class Bifurcation(ReadOnlyArrays):
     """A fold (limit point), Hopf point or branch point on a branch, located by bisection."""
 
     type: BifurcationType
@@ -79,8 +85,8 @@ def _state_dict(q: np.ndarray) -> dict[str, Any]:
     return out
 
 
-@dataclass(frozen=True)
-class Branch:
+@dataclass(frozen=True, eq=False)
+class Branch(ReadOnlyArrays):
     """Equilibria along a continuous curve in (parameter, state), ordered by arclength."""
 
     parameter: np.ndarray
@@ -113,7 +119,7 @@ class Branch:
         return {"points": points, "ends": list(self.end_reasons)}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BranchSet:
     """Every branch of equilibria of ``case`` over ``parameter`` ∈ [start, stop]."""
 
@@ -140,13 +146,13 @@ class BranchSet:
             "message": self.message,
         }
 
-    def plot(self, ax=None, quantity: str = "whirl"):  # noqa: ANN001, ANN201 - matplotlib
+    def plot(self, ax: Axes | None = None, quantity: str = "whirl") -> Figure:
         """:func:`ballbalancer.plot.plot_bifurcation` of these branches."""
         from ..plot import plot_bifurcation
 
         return plot_bifurcation(self, ax, quantity)
 
-    def to_xarray(self):  # noqa: ANN201 - xarray.Dataset (imported lazily)
+    def to_xarray(self) -> xr.Dataset:
         """Dataset with dims ``branch``, ``point`` (NaN-padded) and ``coordinate``."""
         import xarray as xr
 
@@ -162,14 +168,15 @@ class BranchSet:
             states[k, : len(b)] = b.states
             max_real[k, : len(b)] = b.max_real
             stable[k, : len(b)] = [s == "stable" for s in b.stability]
-        attrs = {
-            f"{sec}.{key}": v
-            for sec, vals in self.case.to_dict().items()
-            for key, v in vals.items()
+        attrs = flatten(self.case)
+        attrs |= {
+            "parameter": self.parameter,
+            "status": self.status.name,
+            "message": self.message,
+            "bifurcations": "; ".join(
+                f"{b.type} at {b.parameter:.10g} (branch {b.branch})" for b in self.bifurcations
+            ),
         }
-        attrs |= {"parameter": self.parameter, "status": self.status.name, "message": self.message,
-                  "bifurcations": "; ".join(f"{b.type} at {b.parameter:.10g} (branch {b.branch})"
-                                            for b in self.bifurcations)}  # fmt: skip
         return xr.Dataset(
             {
                 "param": (("branch", "point"), param),
@@ -181,6 +188,6 @@ class BranchSet:
                 "branch": np.arange(count),
                 "point": np.arange(longest),
                 "coordinate": list(coordinate_names(self.case.n_balls)),
-            },  # fmt: skip
+            },
             attrs=attrs,
         )

@@ -18,102 +18,87 @@ bisection on the arclength to ``locate_tolerance`` (relative) in λ.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 
-from .._case import _SYMBOLS, Case
-from .._names import PARAMETER_NAMES
-from .._status import RESULTS
-from ..compiled import compile_model
+from .._status import RESULTS, BranchEnd
+from ..case import Case
+from ..case import parameter as case_parameter
+from ..compiled import ArclengthProblem, TraceControls, TracedPoints, compile_model
 from ._branches import Bifurcation, Branch, BranchSet, ContinuationOptions
-from ._equilibria import _canonical, _distances, find_equilibria
+from ._equilibria import canonical_states, find_equilibria, scaled_distances
 from ._scales import scales_of
 from ._stability import classify
 
 __all__ = ["continuation", "parameter_index"]
 
-_END_REASONS = ("left the range", "step underflow", "left the domain", "closed loop",
-                "point limit")  # fmt: skip
-
 
 def parameter_index(key: str) -> int:
-    """Index in the parameter vector of a case key such as ``"operation.speed"``."""
-    for symbol, (section, name) in _SYMBOLS.items():
-        if f"{section}.{name}" == key:
-            return PARAMETER_NAMES.index(symbol)
-    allowed = ", ".join(sorted(f"{s}.{k}" for s, k in _SYMBOLS.values()))
-    raise ValueError(f"parameter {key!r}: not a continuous case parameter; one of {allowed}")
+    """Index in the parameter vector of a continuous case parameter (``"operation.speed"``);
+    ValueError naming the allowed keys otherwise."""
+    index = case_parameter(key, need="continuable").index
+    assert index is not None  # every continuable parameter is a model symbol
+    return index
 
 
 class _Tracer:
-    """The compiled kernels and scales of one continuation problem."""
+    """The compiled model and scales of one continuation problem."""
 
-    def __init__(self, case: Case, key: str, start: float, stop: float,
-                 options: ContinuationOptions) -> None:  # fmt: skip
+    def __init__(
+        self, case: Case, key: str, start: float, stop: float, options: ContinuationOptions
+    ) -> None:
         self.case = case
         self.options = options
         self.model = compile_model(case.n_balls, case.support.torsional_damping_frame)
-        self.index = parameter_index(key)
-        self.params = case.parameter_vector()
         self.lo, self.hi = min(start, stop), max(start, stop)
         self.lam_scale = max(abs(start), abs(stop))
         scales = scales_of(case)
-        self.var_scale = scales.variable
         if key == "operation.speed":  # the equations scale with ω²
-            self.res_scale = scales.residual * (self.lam_scale / case.operation.speed) ** 2
+            residual_scale = scales.residual * (self.lam_scale / case.operation.speed) ** 2
         else:
-            self.res_scale = scales.residual
-        self.size = 5 + case.n_balls
-        self.bounds = np.array(
-            [1e3 * scales.length] * 3 + [np.pi / 2] * 2 + [np.inf] * case.n_balls
+            residual_scale = scales.residual
+        self.problem = ArclengthProblem(
+            case.parameter_vector(),
+            parameter_index(key),
+            scales.variable,
+            self.lam_scale,
+            residual_scale,
         )
-        self.ds0 = (self.hi - self.lo) / self.lam_scale / options.points
+        self.size = 5 + case.n_balls
+        bounds = np.array([1e3 * scales.length] * 3 + [np.pi / 2] * 2 + [np.inf] * case.n_balls)
+        ds0 = (self.hi - self.lo) / self.lam_scale / options.points
+        self.controls = TraceControls(
+            self.lo, self.hi, ds0, 1e-9 * ds0, 4 * ds0, options.tolerance, bounds
+        )
         self.scales = scales
 
     def scaled(self, q: np.ndarray, lam: float) -> np.ndarray:
-        return np.concatenate([q / self.var_scale, [lam / self.lam_scale]])
+        return np.concatenate([q / self.problem.variable_scale, [lam / self.lam_scale]])
 
     def physical(self, z: np.ndarray) -> tuple[np.ndarray, float]:
-        return z[: self.size] * self.var_scale, float(z[self.size] * self.lam_scale)
+        return z[: self.size] * self.problem.variable_scale, float(z[self.size] * self.lam_scale)
 
-    def trace(
-        self, z0: np.ndarray, sign: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    def trace(self, z0: np.ndarray, sign: float) -> tuple[TracedPoints, str]:
         reference = np.zeros(self.size + 1)
         reference[self.size] = sign
-        t0 = np.empty(self.size + 1)
-        self.model.module.tangent(z0, reference, self.params, self.index, self.var_scale,
-                                  self.lam_scale, self.res_scale, t0)  # fmt: skip
-        count = self.options.max_points
-        out_z = np.empty((count, self.size + 1))
-        out_t = np.empty_like(out_z)
-        out_det = np.empty(count)
-        out_ds = np.empty(count)
-        n, status = self.model.module.trace_branch(
-            z0, t0, self.params, self.index, self.var_scale, self.lam_scale, self.res_scale,
-            self.lo, self.hi, self.ds0, 1e-9 * self.ds0, 4 * self.ds0, self.options.tolerance,
-            self.bounds, out_z, out_t, out_det, out_ds,
-        )  # fmt: skip
-        return out_z[:n], out_t[:n], out_det[:n], out_ds[:n], int(status)
+        t0, _ = self.model.tangent(z0, reference, self.problem)
+        traced = self.model.trace_branch(
+            z0, t0, self.problem, self.controls, self.options.max_points
+        )
+        return traced.points, traced.end.message
 
     def correct(self, z_pred: np.ndarray, direction: np.ndarray) -> np.ndarray | None:
-        z = z_pred.copy()
-        ok, _ = self.model.module.corrector(z, z_pred, direction, self.params, self.index,
-                                            self.var_scale, self.lam_scale, self.res_scale,
-                                            self.options.tolerance, 12)  # fmt: skip
-        return z if ok else None
+        return self.model.correct(
+            z_pred, direction, self.problem, tolerance=self.options.tolerance, max_iterations=12
+        )
 
     def spectra(self, points: np.ndarray) -> np.ndarray:
-        matrices = np.empty((len(points), 2 * self.size, 2 * self.size))
-        self.model.module.branch_state_matrices(points, self.params, self.index, self.var_scale,
-                                                self.lam_scale, matrices)  # fmt: skip
-        return np.linalg.eigvals(matrices)
+        return np.linalg.eigvals(self.model.branch_state_matrices(points, self.problem))
 
     def tangent_det(self, z: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
-        out = np.empty(self.size + 1)
-        det = self.model.module.tangent(z, reference, self.params, self.index, self.var_scale,
-                                        self.lam_scale, self.res_scale, out)  # fmt: skip
-        return out, det
+        return self.model.tangent(z, reference, self.problem)
 
 
 def _hopf_indicator(spectrum: np.ndarray) -> float:
@@ -123,9 +108,23 @@ def _hopf_indicator(spectrum: np.ndarray) -> float:
     return float(pairs.real.max()) if pairs.size else -np.inf
 
 
+def _parameter_tangent(tracer: _Tracer, reference: np.ndarray, z: np.ndarray) -> float:
+    """λ-component of the branch tangent at z: its sign change marks a fold."""
+    return float(tracer.tangent_det(z, reference)[0][-1])
+
+
+def _bordered_sign(tracer: _Tracer, reference: np.ndarray, z: np.ndarray) -> float:
+    """Sign of the bordered determinant at z: its change marks a branch point."""
+    return tracer.tangent_det(z, reference)[1]
+
+
 def _locate(
-    tracer: _Tracer, z: np.ndarray, t: np.ndarray, ds: float, indicator
-) -> np.ndarray | None:  # noqa: ANN001
+    tracer: _Tracer,
+    z: np.ndarray,
+    t: np.ndarray,
+    ds: float,
+    indicator: Callable[[np.ndarray], float],
+) -> np.ndarray | None:
     """Bisection on the arclength s ∈ (0, ds) from (z, t) for a sign change of indicator."""
     low, high = 0.0, ds
     value_low = indicator(z)
@@ -160,11 +159,11 @@ def _bifurcations(
     hopf = np.array([_hopf_indicator(s) for s in spectra])
     for k in range(len(z) - 1):
         step = steps[k]
-        tests = []
+        tests: list[tuple[str, Callable[[np.ndarray], float]]] = []
         if np.sign(t[k, -1]) != np.sign(t[k + 1, -1]) and t[k, -1] != 0:
-            tests.append(("fold", lambda x, ref=t[k]: tracer.tangent_det(x, ref)[0][-1]))
+            tests.append(("fold", partial(_parameter_tangent, tracer, t[k])))
         elif det[k] * det[k + 1] < 0:
-            tests.append(("branch_point", lambda x, ref=t[k]: tracer.tangent_det(x, ref)[1]))
+            tests.append(("branch_point", partial(_bordered_sign, tracer, t[k])))
         if np.isfinite(hopf[k]) and np.isfinite(hopf[k + 1]) and hopf[k] * hopf[k + 1] < 0:
             tests.append(("hopf", lambda x: _hopf_indicator(tracer.spectra(x[None, :])[0])))
         for kind, indicator in tests:
@@ -189,8 +188,12 @@ def _crossings(tracer: _Tracer, z: np.ndarray, lam: float) -> list[np.ndarray]:
         guess[-1] = target
         point = tracer.correct(guess, fixed)
         if point is not None:
-            out.append(_canonical(tracer.physical(point)[0][None, :])[0])
+            out.append(canonical_states(tracer.physical(point)[0][None, :])[0])
     return out
+
+
+def _nearest(known: list[np.ndarray], point: np.ndarray, tracer: _Tracer) -> float:
+    return float(scaled_distances(np.array(known), point, tracer.scales).min())
 
 
 def continuation(
@@ -236,38 +239,52 @@ def continuation(
         for seed in seeds.equilibria:
             if seed.degenerate:
                 continue  # continua and capacity limits have no unique tangent
-            if known and _distances(np.array(known), seed.coordinates, tracer.scales).min() < 1e-6:
+            if known and _nearest(known, seed.coordinates, tracer) < 1e-6:
                 continue
             z0 = tracer.scaled(seed.coordinates, float(lam))
-            back = tracer.trace(z0, -1.0)
-            ahead = tracer.trace(z0, +1.0)
-            z = np.concatenate([back[0][::-1], ahead[0][1:]])
-            t = np.concatenate([-back[1][::-1], ahead[1][1:]])
+            back, back_end = tracer.trace(z0, -1.0)
+            ahead, ahead_end = tracer.trace(z0, +1.0)
+            z = np.concatenate([back.z[::-1], ahead.z[1:]])
+            t = np.concatenate([-back.tangents[::-1], ahead.tangents[1:]])
             # the back half was traced with the opposite tangent: its determinants flip sign
-            det = np.concatenate([-back[2][::-1], ahead[2][1:]])
+            det = np.concatenate([-back.determinants[::-1], ahead.determinants[1:]])
             # steps[k]: arclength from point k to k + 1 (trace stores the step *into* a point)
-            steps = np.concatenate([back[3][1:][::-1], ahead[3][1:], [0.0]])
+            steps = np.concatenate([back.steps[1:][::-1], ahead.steps[1:], [0.0]])
             traced.append(z)
             known += _crossings(tracer, z, float(lam))
             spectra = tracer.spectra(z)
             labels = [classify(s) for s in spectra]
             index = len(branches)
-            states = z[:, : tracer.size] * tracer.var_scale
-            branches.append(Branch(
-                parameter=z[:, -1] * tracer.lam_scale, states=states,
-                stability=tuple(s.label for s in labels),
-                max_real=np.array([s.max_real for s in labels]),
-                n_unstable=np.array([s.n_unstable for s in labels]),
-                end_reasons=(_END_REASONS[back[4]], _END_REASONS[ahead[4]]),
-            ))  # fmt: skip
+            states = z[:, : tracer.size] * tracer.problem.variable_scale
+            branches.append(
+                Branch(
+                    parameter=z[:, -1] * tracer.lam_scale,
+                    states=states,
+                    stability=tuple(s.label for s in labels),
+                    max_real=np.array([s.max_real for s in labels]),
+                    n_unstable=np.array([s.n_unstable for s in labels]),
+                    end_reasons=(back_end, ahead_end),
+                )
+            )
             bifurcations += _bifurcations(tracer, z, t, det, steps, spectra, index)
-    failed = sum(r == "step underflow" for b in branches for r in b.end_reasons)
+    failed = sum(r == BranchEnd.STEP_UNDERFLOW.message for b in branches for r in b.end_reasons)
     status = RESULTS.successful if branches else RESULTS.no_equilibrium
-    message = (f"{len(branches)} branches, {sum(len(b) for b in branches)} points, "
-               f"{len(bifurcations)} bifurcations over {parameter} ∈ [{tracer.lo:.6g}, "
-               f"{tracer.hi:.6g}]")  # fmt: skip
+    message = (
+        f"{len(branches)} branches, {sum(len(b) for b in branches)} points, "
+        f"{len(bifurcations)} bifurcations over {parameter} ∈ [{tracer.lo:.6g}, "
+        f"{tracer.hi:.6g}]"
+    )
     if failed:
         message += f"; {failed} branch ends stopped by step underflow (a singular point)"
-    return BranchSet(case, parameter, float(start), float(stop), tuple(branches),
-                     tuple(sorted(bifurcations, key=lambda b: b.parameter)), status, message,
-                     time.perf_counter() - started, options)  # fmt: skip
+    return BranchSet(
+        case,
+        parameter,
+        float(start),
+        float(stop),
+        tuple(branches),
+        tuple(sorted(bifurcations, key=lambda b: b.parameter)),
+        status,
+        message,
+        time.perf_counter() - started,
+        options,
+    )

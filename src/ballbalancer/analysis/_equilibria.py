@@ -27,19 +27,25 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
 
-from .._case import Case
-from .._status import RESULTS
-from ..compiled import compile_model
-from ..compiled._tiers import Drivers
+from .._status import RESULTS, NewtonStatus
+from ..case import Case
+from ..compiled import CompiledModel, NewtonSettings, compile_model
 from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
 from ._scales import Scales, scales_of
 from ._stability import classify
 
-__all__ = ["find_equilibria", "lattice_starts"]
+__all__ = [
+    "canonical_states",
+    "cluster_roots",
+    "find_equilibria",
+    "lattice_starts",
+    "scaled_distances",
+]
 
 # The lattice is shifted off the symmetric angles (0, π/2, …) where Jacobians of the
 # planar limit are exactly singular; the golden-ratio fraction avoids any resonance.
@@ -66,7 +72,9 @@ def lattice_starts(n_balls: int, max_starts: int) -> np.ndarray:
     return starts
 
 
-def _canonical(states: np.ndarray) -> np.ndarray:
+def canonical_states(states: np.ndarray) -> np.ndarray:
+    """Rows of ``states`` with the ball angles wrapped to [0, 2π) and sorted (ball labels
+    are interchangeable): one form per equilibrium."""
     out = states.copy()
     betas = np.mod(out[:, 5:], 2.0 * math.pi)
     betas[betas > 2.0 * math.pi - 1e-10] = 0.0
@@ -74,7 +82,7 @@ def _canonical(states: np.ndarray) -> np.ndarray:
     return out
 
 
-def _distances(states: np.ndarray, point: np.ndarray, scales: Scales) -> np.ndarray:
+def scaled_distances(states: np.ndarray, point: np.ndarray, scales: Scales) -> np.ndarray:
     """Scaled max-norm distance of each row of ``states`` to ``point`` (β modulo 2π)."""
     rotor = np.abs(states[:, :5] - point[:5]) / scales.variable[:5]
     turn = np.abs(states[:, 5:] - point[5:])
@@ -82,12 +90,12 @@ def _distances(states: np.ndarray, point: np.ndarray, scales: Scales) -> np.ndar
     return np.maximum(rotor.max(axis=1), angles.max(axis=1, initial=0.0))
 
 
-def _cluster(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]:
+def cluster_roots(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]:
     """Distinct points of ``states`` (canonical), with how many rows fell on each."""
     remaining = states
     clusters = []
     while len(remaining):
-        near = _distances(remaining, remaining[0], scales) <= _SAME_POINT
+        near = scaled_distances(remaining, remaining[0], scales) <= _SAME_POINT
         clusters.append((remaining[0], int(near.sum())))
         remaining = remaining[~near]
     return clusters
@@ -95,7 +103,7 @@ def _cluster(states: np.ndarray, scales: Scales) -> list[tuple[np.ndarray, int]]
 
 def _describe_all(
     roots: list[tuple[np.ndarray, int]],
-    drivers: Drivers,
+    model: CompiledModel,
     params: np.ndarray,
     case: Case,
     scales: Scales,
@@ -105,17 +113,14 @@ def _describe_all(
     if not roots:
         return []
     states = np.array([q for q, _ in roots])
-    count, size = states.shape
-    matrices = np.empty((count, 2 * size, 2 * size))
-    values = np.empty((count, size))
-    jacobians = np.empty((count, size, size))
-    distances = np.empty((count, case.n_balls))
-    if not drivers.describe_batch(states, params, matrices, values, jacobians, distances):
+    described = model.describe(states, params)
+    if described is None:
         raise FloatingPointError("mass matrix not positive definite at an equilibrium")
-    spectra = np.linalg.eigvals(matrices)
-    scaled = jacobians / scales.residual[None, :, None] * scales.variable[None, None, :]
+    spectra = np.linalg.eigvals(described.state_matrices)
+    scaled = described.jacobians / scales.residual[None, :, None] * scales.variable[None, None, :]
     singular = np.linalg.svd(scaled, compute_uv=False)
-    residuals = np.max(np.abs(values) / scales.residual, axis=1)
+    residuals = np.max(np.abs(described.values) / scales.residual, axis=1)
+    distances = described.distances
     reference = case.rotor.eccentricity if case.rotor.eccentricity > 0 else scales.length
     found = []
     for k, (q, basin) in enumerate(roots):
@@ -146,10 +151,11 @@ def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibriu
                     np.abs(eq.coordinates[:5] - other.coordinates[:5]) / scales.variable[:5]
                 )
                 if other.degenerate and same_rotor.max() <= 1e-6:
-                    kept[k] = Equilibrium(
-                        **{**other.__dict__, "family_size": other.family_size + 1,
-                           "basin_starts": other.basin_starts + eq.basin_starts}
-                    )  # fmt: skip
+                    kept[k] = replace(
+                        other,
+                        family_size=other.family_size + 1,
+                        basin_starts=other.basin_starts + eq.basin_starts,
+                    )
                     break
             else:
                 kept.append(eq)
@@ -192,20 +198,19 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     scales = scales_of(case)
     starts = _lattice(case.n_balls, options.starts_for(case.n_balls))
     count = len(starts)
-    states = np.empty_like(starts)
-    codes = np.empty(count, dtype=np.int64)
-    iterations = np.empty(count, dtype=np.int64)
-    residuals = np.empty(count)
-    pivots = np.empty(count)
-    drivers = model.drivers("equilibria")
-    drivers.newton_starts(
-        starts, params, scales.residual, scales.variable, options.tolerance,
-        options.max_iterations, options.max_step, states, codes, iterations, residuals, pivots,
-    )  # fmt: skip
-    converged = codes == 0
+    settings = NewtonSettings(
+        scales.residual,
+        scales.variable,
+        options.tolerance,
+        options.max_iterations,
+        options.max_step,
+    )
+    results = model.newton_starts(starts, params, settings)
+    states = results.states
+    converged = results.status == NewtonStatus.CONVERGED
     inside = np.all(np.abs(states[:, 3:5]) <= options.max_tilt, axis=1)
-    roots = _canonical(states[converged & inside])
-    found = _describe_all(_cluster(roots, scales), drivers, params, case, scales, options)
+    roots = canonical_states(states[converged & inside])
+    found = _describe_all(cluster_roots(roots, scales), model, params, case, scales, options)
     found = _merge_families(found, scales)
     found.sort(key=lambda e: (_ORDER[e.stability.label], e.whirl_radius, tuple(e.beta)))
     n_converged = int(converged.sum())
@@ -236,7 +241,6 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
         n_converged=n_converged,
         n_outside_domain=n_outside,
         n_failed=n_failed,
-        iterations=int(iterations.sum()),
+        iterations=int(results.iterations.sum()),
         wall_time=time.perf_counter() - started,
-        drivers=drivers.engine,
     )

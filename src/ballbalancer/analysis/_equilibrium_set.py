@@ -3,15 +3,23 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._case import Case
 from .._names import ROTOR_COORDINATE_NAMES, coordinate_names
+from .._results import ReadOnlyArrays
 from .._status import RESULTS
+from ..case import Case, flatten
 from ._stability import Stability
+
+if TYPE_CHECKING:
+    import plotly.graph_objects as go
+    import xarray as xr
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["Equilibrium", "EquilibriumSet", "SearchOptions"]
 
@@ -72,8 +80,8 @@ class SearchOptions:
                 raise ValueError(f"SearchOptions.{name} = {getattr(self, name)!r} is out of range")
 
 
-@dataclass(frozen=True)
-class Equilibrium:
+@dataclass(frozen=True, eq=False)
+class Equilibrium(ReadOnlyArrays):
     """One steady state: coordinates, its stability and its derived quantities.
 
     ``coordinates`` are ``(x_c, y_c, z_c, γ1, γ2, β_1..β_n)`` with β wrapped to [0, 2π) and
@@ -101,13 +109,13 @@ class Equilibrium:
     def coordinate(self, name: str) -> float:
         return float(self.coordinates[ROTOR_COORDINATE_NAMES.index(name)])
 
-    def plot_balls(self, ax=None):  # noqa: ANN001, ANN201 - matplotlib objects
+    def plot_balls(self, ax: Axes | None = None) -> Figure:
         """:func:`ballbalancer.plot.plot_ball_positions` of this equilibrium."""
         from ..plot import plot_ball_positions
 
         return plot_ball_positions(self, ax)
 
-    def plot_characteristic_3d(self, case: Case, **kwargs):  # noqa: ANN003, ANN201 - plotly
+    def plot_characteristic_3d(self, case: Case, **kwargs: Any) -> go.Figure:
         """:func:`ballbalancer.plot.plot_characteristic_3d` at this equilibrium."""
         from ..plot import plot_characteristic_3d
 
@@ -134,7 +142,7 @@ class Equilibrium:
         return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class EquilibriumSet:
     """All equilibria of a case found by :func:`find_equilibria`, stable ones first.
 
@@ -149,9 +157,6 @@ class EquilibriumSet:
         :class:`RESULTS` member and a sentence on the outcome.
     n_starts, n_converged, n_outside_domain, n_failed, iterations, wall_time
         Counters of the search (Newton iterations summed over all starts; seconds).
-    drivers
-        ``"compiled"``, or ``"interpreted"`` on a first run while they compile in the
-        background (same results, see :mod:`ballbalancer.compiled._tiers`).
     """
 
     case: Case
@@ -165,12 +170,11 @@ class EquilibriumSet:
     n_failed: int
     iterations: int
     wall_time: float
-    drivers: str
 
     def __len__(self) -> int:
         return len(self.equilibria)
 
-    def __iter__(self):  # noqa: ANN204 - iterator of Equilibrium
+    def __iter__(self) -> Iterator[Equilibrium]:
         return iter(self.equilibria)
 
     @property
@@ -192,11 +196,11 @@ class EquilibriumSet:
                 "failed": self.n_failed,
                 "newton_iterations": self.iterations,
                 "wall_time_s": self.wall_time,
-                "drivers": self.drivers,
+                "drivers": "compiled",
             },
         }
 
-    def to_xarray(self):  # noqa: ANN201 - xarray.Dataset (imported lazily)
+    def to_xarray(self) -> xr.Dataset:
         """An ``xarray.Dataset`` with dims ``equilibrium``, ``coordinate``, ``ball``, ``mode``."""
         import xarray as xr
 
@@ -229,11 +233,7 @@ class EquilibriumSet:
                 np.array([e.stability.max_real for e in self.equilibria]),
             ),
         }
-        attrs: dict[str, Any] = {
-            f"{section}.{key}": value
-            for section, values in self.case.to_dict().items()
-            for key, value in values.items()
-        }
+        attrs: dict[str, Any] = flatten(self.case)
         attrs |= {
             "status": self.status.name,
             "message": self.message,

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._case import Case
+from ..case import Case
 from ._equilibria import find_equilibria
 from ._equilibrium_set import EquilibriumSet
 

@@ -17,13 +17,17 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._case import Case
+from ..case import Case, flatten
 from ._branches import ContinuationOptions
 from ._continuation import continuation
 from ._maps import MAP_FIELDS, summary_vector
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["bifurcation_curves", "response_curve", "stability_map"]
 
@@ -32,11 +36,13 @@ def _dim(key: str) -> str:
     return key.replace(".", "_")
 
 
-def _grid_values(case: Case, keys: Sequence[str], grids: Sequence[np.ndarray],
-                 workers: int | None) -> np.ndarray:  # fmt: skip
+def _grid_values(
+    case: Case, keys: Sequence[str], grids: Sequence[np.ndarray], workers: int | None
+) -> np.ndarray:
     mesh = np.meshgrid(*grids, indexing="ij")
-    points = [dict(zip(keys, (float(m.flat[i]) for m in mesh), strict=True))
-              for i in range(mesh[0].size)]  # fmt: skip
+    points = [
+        dict(zip(keys, (float(m.flat[i]) for m in mesh), strict=True)) for i in range(mesh[0].size)
+    ]
 
     def evaluate(overrides: dict[str, float]) -> np.ndarray:
         return summary_vector(case.with_overrides(overrides))
@@ -47,18 +53,24 @@ def _grid_values(case: Case, keys: Sequence[str], grids: Sequence[np.ndarray],
     return np.array(values).reshape(*mesh[0].shape, len(MAP_FIELDS))
 
 
-def _dataset(case: Case, keys: Sequence[str], grids: Sequence[np.ndarray], values: np.ndarray):  # noqa: ANN202
+def _dataset(
+    case: Case, keys: Sequence[str], grids: Sequence[np.ndarray], values: np.ndarray
+) -> xr.Dataset:
     import xarray as xr
 
     dims = [_dim(k) for k in keys]
-    data = {f.name: (dims, values[..., i], {"units": f.units, "description": f.description})
-            for i, f in enumerate(MAP_FIELDS)}  # fmt: skip
-    attrs = {f"{s}.{k}": v for s, vals in case.to_dict().items() for k, v in vals.items()}
+    data = {
+        f.name: (dims, values[..., i], {"units": f.units, "description": f.description})
+        for i, f in enumerate(MAP_FIELDS)
+    }
+    attrs = flatten(case)
     attrs["torsional_damping_frame"] = case.support.torsional_damping_frame
     return xr.Dataset(data, coords=dict(zip(dims, grids, strict=True)), attrs=attrs)
 
 
-def response_curve(case: Case, speeds: Sequence[float] | np.ndarray, *, workers: int | None = None):  # noqa: ANN201
+def response_curve(
+    case: Case, speeds: Sequence[float] | np.ndarray, *, workers: int | None = None
+) -> xr.Dataset:
     """Steady response over ``speeds`` (rad/s): an ``xarray.Dataset`` over ``operation_speed``
     with the :data:`MAP_FIELDS` — ``best_whirl`` / ``best_tilt`` (least-vibrating stable
     state), ``whirl_without_balancer`` (Jeffcott closed form), ``suppression`` — and more.
@@ -76,8 +88,13 @@ def response_curve(case: Case, speeds: Sequence[float] | np.ndarray, *, workers:
     return _dataset(case, ["operation.speed"], [grid], values)
 
 
-def stability_map(case: Case, x: tuple[str, Sequence[float]], y: tuple[str, Sequence[float]],
-                  *, workers: int | None = None):  # noqa: ANN201  # fmt: skip
+def stability_map(
+    case: Case,
+    x: tuple[str, Sequence[float]],
+    y: tuple[str, Sequence[float]],
+    *,
+    workers: int | None = None,
+) -> xr.Dataset:
     """Every equilibrium and its stability on the grid ``y × x`` (``("section.key",
     values)`` each, SI), as an ``xarray.Dataset`` of :data:`MAP_FIELDS` with dims named
     after the keys (``balancer_tilt``, ``operation_speed``, …), computed on all cores."""
@@ -86,9 +103,15 @@ def stability_map(case: Case, x: tuple[str, Sequence[float]], y: tuple[str, Sequ
     return _dataset(case, keys, grids, _grid_values(case, keys, grids, workers))
 
 
-def bifurcation_curves(case: Case, parameter: str, start: float, stop: float,
-                       second: tuple[str, Sequence[float]], *,
-                       options: ContinuationOptions | None = None):  # noqa: ANN201  # fmt: skip
+def bifurcation_curves(
+    case: Case,
+    parameter: str,
+    start: float,
+    stop: float,
+    second: tuple[str, Sequence[float]],
+    *,
+    options: ContinuationOptions | None = None,
+) -> xr.Dataset:
     """Fold, Hopf and branch points in (``second``, ``parameter``): an ``xarray.Dataset``
     with one row per point found (``type``, ``second`` value, ``parameter`` value,
     ``branch``), from :func:`continuation` over [start, stop] at each ``second`` value."""
@@ -96,8 +119,9 @@ def bifurcation_curves(case: Case, parameter: str, start: float, stop: float,
 
     rows: list[tuple[str, float, float, int]] = []
     for value in np.asarray(second[1], dtype=float):
-        found = continuation(case.with_overrides({second[0]: float(value)}), parameter, start,
-                             stop, options=options)  # fmt: skip
+        found = continuation(
+            case.with_overrides({second[0]: float(value)}), parameter, start, stop, options=options
+        )
         rows += [(b.type, float(value), b.parameter, b.branch) for b in found.bifurcations]
     return xr.Dataset(
         {
@@ -106,6 +130,9 @@ def bifurcation_curves(case: Case, parameter: str, start: float, stop: float,
             _dim(parameter): ("point", np.array([r[2] for r in rows])),
             "branch": ("point", np.array([r[3] for r in rows], dtype=int)),
         },
-        attrs={"parameter": parameter, "second": second[0],
-               "method": "one-parameter continuation at each value of the second parameter"},
-    )  # fmt: skip
+        attrs={
+            "parameter": parameter,
+            "second": second[0],
+            "method": "one-parameter continuation at each value of the second parameter",
+        },
+    )

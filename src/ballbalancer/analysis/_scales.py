@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._case import Case
+from ..case import Case
 
 __all__ = ["Scales", "scales_of"]
 

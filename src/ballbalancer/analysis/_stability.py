@@ -7,6 +7,8 @@ from typing import Literal
 
 import numpy as np
 
+from .._results import ReadOnlyArrays
+
 __all__ = ["MARGINAL_TOLERANCE", "Stability", "classify"]
 
 StabilityLabel = Literal["stable", "unstable", "marginal"]
@@ -17,8 +19,8 @@ StabilityLabel = Literal["stable", "unstable", "marginal"]
 MARGINAL_TOLERANCE = 1e-8
 
 
-@dataclass(frozen=True)
-class Stability:
+@dataclass(frozen=True, eq=False)
+class Stability(ReadOnlyArrays):
     """Eigen-analysis of the linearised equations of motion at a steady state.
 
     ``stable``: every eigenvalue has Re λ < −tol; ``unstable``: some Re λ > tol;

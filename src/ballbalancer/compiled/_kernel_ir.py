@@ -1,16 +1,15 @@
-"""Generated kernels as LLVM IR, emitted straight into the numba drivers that call them.
+"""Generated kernels as LLVM IR: plain Python functions of straight-line arithmetic in,
+C-ABI LLVM functions out.
 
-A kernel is straight-line arithmetic (sympy CSE output, see :mod:`._codegen`): loads of the
-coordinates and parameters, a few thousand ``+ − × ÷``, integer powers, ``sin``/``cos``, and
-stores into the output arrays.  Numba's front end types and lowers such code at about a
-millisecond a statement and then recompiles it in every function that links it, which made
-the cold start take ~10 s.  Here each kernel is written as a plain Python function (readable,
-and runnable as a pure-Python reference), parsed once with :mod:`ast`, and turned by
-:func:`kernel` into a numba ``@intrinsic`` whose code generation emits the LLVM IR directly,
-once per LLVM module that calls it (~15× faster to compile: 0.04 s instead of 0.67 s for
-E and ∂E/∂q of n = 2).  The numeric operations are the ones numba would emit — IEEE, no
-fast-math, ``x**k`` as repeated products, ``math.sin`` as ``llvm.sin.f64`` — so the results
-are bit-for-bit those of the numba-compiled Python function (tested).
+A kernel is sympy CSE output (:mod:`._codegen`): loads of the coordinates and parameters, a
+few thousand ``+ − × ÷``, integer powers, ``sin``/``cos``, and stores into the output
+arrays.  Each is written as a plain Python function (readable, and runnable as a
+pure-Python reference), parsed with :mod:`ast`, and emitted by :func:`emit_kernels` as an
+LLVM function with the ABI of :mod:`._kernels` — far faster to compile than numba's front
+end would be (it types and lowers such code at about a millisecond a statement).  The
+operations are the ones numba emits for the same Python — IEEE, no fast-math, ``x**k`` as
+repeated products, ``math.sin`` as ``llvm.sin.f64`` — so the results are bit for bit those
+of the numba-compiled Python function (tested).
 
 Only what the generator prints is accepted; anything else is a :class:`KernelSyntaxError`
 naming the kernel and the line.
@@ -19,21 +18,16 @@ naming the kernel and the line.
 from __future__ import annotations
 
 import ast
-import inspect
 import textwrap
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
 
 from llvmlite import ir
-from numba import types
 from numba.core import cgutils
-from numba.core.errors import TypingError
-from numba.extending import intrinsic
 
-from ._assemble import KERNEL_MARK
+from ._kernels import SCALAR_ARGUMENTS
 
-__all__ = ["KernelSyntaxError", "kernel", "parse_kernel"]
+__all__ = ["KernelSyntaxError", "emit_kernels", "kernel_symbol", "parse_kernel", "split_kernels"]
 
 _DOUBLE = ir.DoubleType()
 _INT64 = ir.IntType(64)
@@ -76,7 +70,7 @@ def parse_kernel(source: str) -> ParsedKernel:
     if len(tree.body) != 1 or not isinstance(tree.body[0], ast.FunctionDef):
         raise KernelSyntaxError("a kernel's source must be exactly one function definition")
     func = tree.body[0]
-    name = func.name.removesuffix("_py")
+    name = func.name
     args = tuple(a.arg for a in func.args.args)
     arrays: dict[str, int] = {}
     outputs: set[str] = set()
@@ -93,8 +87,10 @@ def parse_kernel(source: str) -> ParsedKernel:
             array_names.add(id(node.value))
             if array not in args:
                 raise _fail(name, node, f"{array!r} is not an argument")
-            rank = 0 if _is_fill_target(node.slice) else (
-                len(node.slice.elts) if isinstance(node.slice, ast.Tuple) else 1)  # fmt: skip
+            if _is_fill_target(node.slice):
+                rank = 0
+            else:
+                rank = len(node.slice.elts) if isinstance(node.slice, ast.Tuple) else 1
             known = arrays.get(array, 0)
             if rank and known and rank != known:
                 raise _fail(name, node, f"{array!r} indexed with {rank} and {known} indices")
@@ -108,6 +104,9 @@ def parse_kernel(source: str) -> ParsedKernel:
     }
     if scalars & arrays.keys():
         raise _fail(name, func, f"{sorted(scalars & arrays.keys())} used as arrays and numbers")
+    misused = (scalars - SCALAR_ARGUMENTS) | (arrays.keys() & SCALAR_ARGUMENTS)
+    if misused:
+        raise _fail(name, func, f"{sorted(misused)}: only {sorted(SCALAR_ARGUMENTS)} are numbers")
     return ParsedKernel(name, args, arrays, frozenset(scalars), frozenset(outputs), tuple(body))
 
 
@@ -119,22 +118,20 @@ def _is_fill_target(index: ast.expr) -> bool:
 
 
 class _Emitter:
-    """Emits one kernel's body into an LLVM function of (data, items[, row]) per array."""
+    """Emits one kernel's body into an LLVM function of (data, items, columns) per array."""
 
     def __init__(self, parsed: ParsedKernel, function: ir.Function) -> None:
         self.parsed = parsed
         self.module = function.module
         self.builder = ir.IRBuilder(function.append_basic_block("entry"))
         self.values: dict[str, ir.Value] = {}
-        self.arrays: dict[str, tuple[ir.Value, ir.Value, ir.Value | None]] = {}
+        self.arrays: dict[str, tuple[ir.Value, ir.Value, ir.Value]] = {}
         params = iter(function.args)
         for name in parsed.args:
-            if name in parsed.scalars:
+            if name in SCALAR_ARGUMENTS:
                 self.values[name] = next(params)
-            elif name in parsed.arrays:
-                data, items = next(params), next(params)
-                row = next(params) if parsed.arrays[name] == 2 else None
-                self.arrays[name] = (data, items, row)
+            else:
+                self.arrays[name] = (next(params), next(params), next(params))
 
     def emit(self) -> None:
         for statement in self.parsed.body:
@@ -148,7 +145,7 @@ class _Emitter:
         if isinstance(target, ast.Name):
             self.values[target.id] = self._expr(node.value)
         elif isinstance(target, ast.Subscript) and _is_fill_target(target.slice):
-            data, items, _ = self.arrays[target.value.id]  # type: ignore[union-attr]
+            data, items, _ = self.arrays[_array_name(target)]
             if not (isinstance(node.value, ast.Constant) and node.value.value == 0):
                 raise _fail(self.parsed.name, node, "whole arrays can only be set to 0")
             size = self.builder.mul(items, ir.Constant(_INT64, 8))
@@ -159,7 +156,7 @@ class _Emitter:
             raise _fail(self.parsed.name, node, "unsupported assignment target")
 
     def _address(self, node: ast.Subscript) -> ir.Value:
-        data, _, row = self.arrays[node.value.id]  # type: ignore[union-attr]
+        data, _, row = self.arrays[_array_name(node)]
         index = node.slice.elts if isinstance(node.slice, ast.Tuple) else [node.slice]
         offsets = []
         for item in index:
@@ -199,10 +196,14 @@ class _Emitter:
             if emit is None:
                 raise _fail(self.parsed.name, node, f"operator {type(node.op).__name__}")
             return emit(self._expr(node.left), self._expr(node.right))
-        if _is_math(node) and node.attr in _CONSTANTS:  # type: ignore[union-attr]
-            return ir.Constant(_DOUBLE, _CONSTANTS[node.attr])  # type: ignore[union-attr]
-        if isinstance(node, ast.Call) and _is_math(node.func):
-            name = node.func.attr  # type: ignore[union-attr]
+        if isinstance(node, ast.Attribute) and _is_math(node) and node.attr in _CONSTANTS:
+            return ir.Constant(_DOUBLE, _CONSTANTS[node.attr])
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and _is_math(node.func)
+        ):
+            name = node.func.attr
             arguments = [self._expr(a) for a in node.args]
             if name in _UNARY_FUNCTIONS and len(arguments) == 1:
                 return b.call(self._function(_UNARY_FUNCTIONS[name]), arguments)
@@ -239,6 +240,12 @@ class _Emitter:
         return b.fdiv(one, result) if exponent < 0 else result
 
 
+def _array_name(node: ast.Subscript) -> str:
+    """The array of a subscript; every subscript is of an argument (checked when parsed)."""
+    assert isinstance(node.value, ast.Name)
+    return node.value.id
+
+
 def _is_math(node: ast.expr) -> bool:
     """``math.<attribute>``."""
     return (
@@ -248,90 +255,42 @@ def _is_math(node: ast.expr) -> bool:
     )
 
 
+def kernel_symbol(name: str) -> str:
+    """The machine-code symbol of kernel ``name``."""
+    return f"ballbalancer_kernel_{name}"
+
+
 def _llvm_parameters(parsed: ParsedKernel) -> list[ir.Type]:
+    """The ABI of :mod:`._kernels`: a double per scalar, (data, items, columns) per array."""
     params: list[ir.Type] = []
     for name in parsed.args:
-        if name in parsed.scalars:
+        if name in SCALAR_ARGUMENTS:
             params.append(_DOUBLE)
-        elif name in parsed.arrays:
-            params += [_DOUBLE.as_pointer(), _INT64]
-            params += [_INT64] if parsed.arrays[name] == 2 else []
+        else:
+            params += [_DOUBLE.as_pointer(), _INT64, _INT64]
     return params
 
 
-def _check_types(parsed: ParsedKernel, arg_types: tuple[types.Type, ...]) -> None:
-    if len(arg_types) != len(parsed.args):
-        raise TypingError(
-            f"kernel {parsed.name} takes {len(parsed.args)} arguments, got {len(arg_types)}"
+def split_kernels(source: str) -> dict[str, str]:
+    """The source of each kernel function in a part's text, by kernel name."""
+    tree = ast.parse(source)
+    return {
+        node.name: ast.get_source_segment(source, node) or ""
+        for node in tree.body
+        if isinstance(node, ast.FunctionDef)
+    }
+
+
+def emit_kernels(source: str, module_name: str) -> ir.Module:
+    """An LLVM module with one external function per kernel of ``source`` (a part's text),
+    named :func:`kernel_symbol`."""
+    module = ir.Module(name=module_name)
+    for text in split_kernels(source).values():
+        parsed = parse_kernel(text)
+        function = ir.Function(
+            module,
+            ir.FunctionType(ir.VoidType(), _llvm_parameters(parsed)),
+            kernel_symbol(parsed.name),
         )
-    for name, given in zip(parsed.args, arg_types, strict=True):
-        if name in parsed.scalars and not isinstance(given, types.Float | types.Integer):
-            raise TypingError(f"kernel {parsed.name}: {name} must be a number, got {given}")
-        if name not in parsed.arrays:
-            continue
-        rank = parsed.arrays[name]
-        ok = (
-            isinstance(given, types.Array)
-            and given.dtype == types.float64
-            and (given.ndim == rank or rank == 0)
-            and given.layout == "C"
-            and (given.mutable or name not in parsed.outputs)
-        )
-        if not ok:
-            shape = f"{rank}-d " if rank else ""
-            raise TypingError(
-                f"kernel {parsed.name}: {name} must be a C-contiguous float64 {shape}array"
-                f"{' (writable)' if name in parsed.outputs else ''}, got {given}"
-            )
-
-
-def kernel(py_func: Callable[..., None]) -> Callable[..., None]:
-    """The numba intrinsic of a generated kernel (callable from jitted code only).
-
-    ``py_func`` stays a plain Python function: the same kernel, uncompiled.  Its source is
-    parsed when a jitted caller is first compiled, not on import (warm starts load machine
-    code and never need it).
-    """
-    names = tuple(inspect.signature(py_func).parameters)
-    name = py_func.__name__.removesuffix("_py")
-    symbol = f"ballbalancer_kernel_{name}"
-
-    @lru_cache(maxsize=1)
-    def parsed_kernel() -> ParsedKernel:
-        return parse_kernel(inspect.getsource(py_func))
-
-    def definition(typingctx, *arg_types):  # noqa: ARG001 - numba's intrinsic protocol
-        parsed = parsed_kernel()
-        _check_types(parsed, arg_types)
-
-        def codegen(context, builder, signature, args):
-            module = builder.module
-            function = module.globals.get(symbol)
-            if function is None:
-                function = ir.Function(
-                    module, ir.FunctionType(ir.VoidType(), _llvm_parameters(parsed)), symbol
-                )
-                function.linkage = "internal"
-                _Emitter(parsed, function).emit()
-            call_args: list[ir.Value] = []
-            for name, given, value in zip(parsed.args, signature.args, args, strict=True):
-                if name in parsed.arrays:
-                    array = context.make_array(given)(context, builder, value)
-                    call_args += [array.data, array.nitems]
-                    if parsed.arrays[name] == 2:
-                        call_args.append(cgutils.unpack_tuple(builder, array.shape, 2)[1])
-                elif name in parsed.scalars:
-                    call_args.append(context.cast(builder, value, given, types.float64))
-            builder.call(function, call_args)
-            return context.get_dummy_value()
-
-        return types.void(*arg_types), codegen
-
-    parameters = [inspect.Parameter("typingctx", inspect.Parameter.POSITIONAL_OR_KEYWORD)]
-    parameters += [inspect.Parameter(a, inspect.Parameter.POSITIONAL_OR_KEYWORD) for a in names]
-    definition.__signature__ = inspect.Signature(parameters)  # type: ignore[attr-defined]
-    definition.__name__ = definition.__qualname__ = name
-    definition.__doc__ = py_func.__doc__
-    compiled = intrinsic(definition)
-    setattr(compiled, KERNEL_MARK, py_func)
-    return compiled
+        _Emitter(parsed, function).emit()
+    return module

@@ -9,19 +9,20 @@ numba), LU with partial pivoting for the (unsymmetric) equilibrium Jacobian.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from ._jit import jit
 
 __all__ = [
     "cholesky_factor",
-    "cholesky_solve",
+    "cholesky_solve_columns",
     "cholesky_substitute",
     "lu_determinant_sign",
     "lu_solve",
 ]
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def cholesky_factor(matrix: np.ndarray, work: np.ndarray) -> bool:
     """Cholesky factor of symmetric positive-definite ``matrix`` into the lower triangle of
     the n×n ``work``; False if ``matrix`` is not positive definite."""
@@ -42,7 +43,7 @@ def cholesky_factor(matrix: np.ndarray, work: np.ndarray) -> bool:
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def cholesky_substitute(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     """Solve ``L Lᵀ out = rhs`` with the factor L of :func:`cholesky_factor`."""
     n = factor.shape[0]
@@ -58,20 +59,27 @@ def cholesky_substitute(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) ->
         out[i] = s / factor[i, i]
 
 
-@numba.njit(cache=True, nogil=True)
-def cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> bool:
-    """Solve ``matrix @ out = rhs`` for symmetric positive-definite ``matrix``.
-
-    ``work`` is an n×n scratch array (its lower triangle receives the Cholesky factor).
-    Returns False, leaving ``out`` undefined, if ``matrix`` is not positive definite.
-    """
+@jit
+def cholesky_solve_columns(
+    matrix: np.ndarray, columns: np.ndarray, out: np.ndarray, work: np.ndarray
+) -> bool:
+    """``out = matrix⁻¹ columns`` for symmetric positive-definite ``matrix``, factored once
+    (``work``: n×n scratch); False if ``matrix`` is not positive definite."""
     if not cholesky_factor(matrix, work):
         return False
-    cholesky_substitute(work, rhs, out)
+    size = matrix.shape[0]
+    column = np.empty(size)
+    solved = np.empty(size)
+    for j in range(columns.shape[1]):
+        for i in range(size):
+            column[i] = columns[i, j]
+        cholesky_substitute(work, column, solved)
+        for i in range(size):
+            out[i, j] = solved[i]
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def _lu_factor(work: np.ndarray, order: np.ndarray) -> tuple[float, float]:
     """LU with partial pivoting of ``work`` in place (multipliers below the diagonal), the
     row order in ``order``.  Returns (smallest/largest pivot magnitude, sign of det); the
@@ -108,7 +116,7 @@ def _lu_factor(work: np.ndarray, order: np.ndarray) -> tuple[float, float]:
     return smallest / largest, sign
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> float:
     """Solve ``matrix @ out = rhs`` by LU with partial pivoting (``matrix`` is not modified;
     ``out`` may be ``rhs``).
@@ -140,7 +148,7 @@ def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndar
     return ratio
 
 
-@numba.njit(cache=True, nogil=True)
+@jit
 def lu_determinant_sign(matrix: np.ndarray, work: np.ndarray) -> float:
     """Sign of det(matrix) (+1, −1, or 0 if singular) by LU with partial pivoting."""
     n = matrix.shape[0]

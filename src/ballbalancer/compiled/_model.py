@@ -1,195 +1,541 @@
-"""The compiled model: kernels generated from the symbolic model, compiled, cached on disk.
+"""The compiled model: one typed entry into the kernels and drivers of one model.
 
-Engine choice (measured on the 2-core CI machine, n = 2): sympy CSE kernels compiled as LLVM
-IR inside numba ``@njit`` drivers (:mod:`._kernel_ir`) with a hand-written Cholesky solve
-give 2.7 M right-hand sides per second in a compiled loop (0.37 µs each);
-``np.linalg.solve`` inside numba gives 1.2 M/s and 4 s more compile time; sympy
-``lambdify`` + numpy gives ~13 k/s.
+:func:`compile_model` gives the :class:`CompiledModel` of n balls and a torsional damping
+frame.  Its methods are the only way into compiled code: each takes and returns plain
+arrays (float64, C order) and NamedTuples, loads the kernel parts it needs on first use
+(:mod:`._sources`, :mod:`._machine`) and calls one driver with the model's
+:class:`._kernels.KernelTable`.
 
-Generated modules (:mod:`._assemble`) live in ``$BALLBALANCER_CACHE_DIR`` (default
-``~/.cache/ballbalancer``), one per (n, torsional damping frame, part) and keyed by a hash of
-the model's, the generator's and the drivers' source, so editing any of them invalidates the
-cache; numba caches the machine code next to them (``cache=True``).  Neither a warm start
-nor a cold one for n ≤ 4 imports sympy (the kernels are shipped).
+The drivers are numba functions compiled once per machine for every model (numba caches
+them in ``<cache>/numba``); the first use of a task compiles them in the foreground, and
+says so: :meth:`CompiledModel.prepare` logs to the ``ballbalancer`` logger, and
+:func:`first_use_notice` tells a front end what is about to take seconds.
 """
 
 from __future__ import annotations
 
-import hashlib
-import importlib.util
-import os
+import logging
 import sys
-from dataclasses import dataclass, field
+import threading
+import time
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
-from types import ModuleType
+from typing import NamedTuple
 
+import numba
 import numpy as np
 
-from .. import __version__
-from .._cache import cache_dir, writable_cache_dir
-from ._assemble import FRAMES, assemble_source, kernel_text, module_name
-from ._tiers import Drivers, drivers
+from .._cache import writable_cache_dir
+from .._status import BranchEnd
+from ..case import PARAMETER_NAMES, check_frame
+from . import _arclength, _dynamics, _equilibrium
+from ._arclength import ArclengthProblem, TraceControls, TracedPoints
+from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
+from ._integration import Integration, SettleControl, SpeedTable, StepControl
+from ._kernels import KERNELS, SPECS, KernelTable
+from ._machine import LoadedKernels, load_kernels, python_kernel
+from ._sources import part_source, shipped_path
 
-__all__ = ["CompiledModel", "compile_model", "kernel_cache_dir"]
+__all__ = ["TASKS", "CompiledModel", "compile_model", "compile_task", "first_use_notice"]
 
-_SOURCES = ("model", "compiled")
+LOG = logging.getLogger("ballbalancer")
 
-
-def kernel_cache_dir() -> Path:
-    """Where generated kernels are kept (``$BALLBALANCER_CACHE_DIR`` or the user cache)."""
-    return cache_dir()
-
-
-@lru_cache(maxsize=1)
-def _source_hash() -> str:
-    """Key of the generated modules: the package version, the model, generator and drivers
-    (numba's own cache only sees the generated file, not what made it)."""
-    digest = hashlib.sha256(__version__.encode())
-    package = Path(__file__).resolve().parent.parent
-    paths = [package / "_names.py"]
-    for folder in _SOURCES:
-        paths += sorted((package / folder).glob("*.py"))
-    for path in paths:
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
+#: The kernel parts each task needs, and what ``ballbalancer compile`` can prepare.
+TASKS: dict[str, tuple[str, ...]] = {
+    "equilibria": ("equilibria",),
+    "simulate": ("transient",),
+    "continue": ("equilibria", "continuation"),
+}
+_DESCRIPTIONS = {
+    "equilibria": "the equilibrium solver",
+    "simulate": "the integrator",
+    "continue": "the continuation solver",
+}
 
 
-def _load_module(name: str, path: Path) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(name, path)
-    if spec is None or spec.loader is None:
-        raise ImportError(f"cannot load generated kernels from {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+class Trace(NamedTuple):
+    """A traced half-branch: its points and why it ended."""
+
+    points: TracedPoints
+    end: BranchEnd
 
 
-@dataclass(frozen=True)
 class CompiledModel:
-    """Compiled kernels of the model with ``n_balls`` balls.
+    """The compiled kernels and drivers of the model with ``n_balls`` balls.
 
     Arrays are float64: ``q`` and ``u`` of length 5+n in the order
-    ``(x_c, y_c, z_c, γ1, γ2, β_1..β_n)``, ``params`` in ``PARAMETER_NAMES`` order
-    (``Case.parameter_values()``), ``y = (q, u)``.
+    ``(x_c, y_c, z_c, γ1, γ2, β_1..β_n)``, ``p`` in
+    :data:`~ballbalancer.case.PARAMETER_NAMES` order (``Case.parameter_vector()``),
+    ``y = (q, u)``.  Made by :func:`compile_model` (one per model and process; safe to
+    share between threads).
     """
 
-    n_balls: int
-    torsional_damping_frame: str
-    path: Path
-    module: ModuleType = field(repr=False, compare=False)
+    def __init__(self, n_balls: int, torsional_damping_frame: str) -> None:
+        self.n_balls = n_balls
+        self.torsional_damping_frame = torsional_damping_frame
+        self._loaded: dict[str, LoadedKernels] = {}
+        self._addresses = dict.fromkeys(SPECS, 0)
+        self._prepared: set[str] = set()
+        self._lock = threading.RLock()
+
+    def __repr__(self) -> str:
+        return f"CompiledModel(n_balls={self.n_balls}, frame={self.torsional_damping_frame!r})"
 
     @property
     def size(self) -> int:
         """Number of coordinates, 5+n."""
         return 5 + self.n_balls
 
+    # --- loading --------------------------------------------------------------------
+
+    def kernels(self, *parts: str) -> KernelTable:
+        """The kernel table, with ``parts`` loaded (compiled on first use)."""
+        for part in parts:
+            if part not in self._loaded:
+                self._load(part)
+        return KernelTable(**self._addresses)
+
+    def _load(self, part: str) -> None:
+        with self._lock:
+            if part in self._loaded:
+                return
+            started = time.perf_counter()
+            source, derived = part_source(self.n_balls, self.torsional_damping_frame, part)
+            name = f"n{self.n_balls}-{self.torsional_damping_frame}-{part}"
+            names = tuple(spec.name for spec in KERNELS if spec.part == part)
+            loaded = load_kernels(source, name, names)
+            if derived or loaded.compiled:
+                how = "derived with sympy and compiled" if derived else "compiled"
+                LOG.info(
+                    "%s the %s kernels of n = %d in %.2f s (first use; cached)",
+                    how,
+                    part,
+                    self.n_balls,
+                    time.perf_counter() - started,
+                )
+            self._addresses.update(loaded.addresses)
+            self._loaded[part] = loaded
+
+    def prepare(self, task: str) -> None:
+        """Load the kernels of ``task`` (:data:`TASKS`) and compile its drivers now, if this
+        process has not yet: in the foreground, logged when it compiles."""
+        if task in self._prepared:
+            return
+        with self._lock:
+            if task in self._prepared:
+                return
+            self.kernels(*TASKS[task])
+            fresh = not _ready_marker(task).exists()
+            if fresh:
+                LOG.info(
+                    "compiling %s (first use on this machine; cached afterwards)",
+                    _DESCRIPTIONS[task],
+                )
+            started = time.perf_counter()
+            self._prepared.add(task)  # the warm-up calls come back here
+            try:
+                _WARM_UPS[task](self)
+            except BaseException:
+                self._prepared.discard(task)
+                raise
+            if fresh:
+                LOG.info(
+                    "compiled %s in %.2f s", _DESCRIPTIONS[task], time.perf_counter() - started
+                )
+                _write_marker(task)
+
+    # --- single evaluations (kernels called from Python) -------------------------------
+
+    def kernel(self, name: str) -> Callable[..., None]:
+        """Kernel ``name`` (:data:`._kernels.KERNELS`) as a Python function of numpy arrays
+        (C-contiguous float64, outputs preallocated) — for tests and one-off evaluations."""
+        spec = SPECS[name]
+        address = self.kernels(spec.part)[KernelTable._fields.index(name)]
+        return python_kernel(address, name, spec.args, spec.outputs)
+
     def mass_matrix(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
+        """M(q)."""
         out = np.empty((self.size, self.size))
-        self.module.call_mass(_vec(q), _vec(params), out)
+        self.kernel("mass")(_vec(q), _vec(params), out)
         return out
 
     def forcing(
         self, q: np.ndarray, u: np.ndarray, params: np.ndarray, omega_d: float = 0.0
     ) -> np.ndarray:
+        """f(q, u, ω̇) of M q̈ = f."""
         mass = np.empty((self.size, self.size))
         out = np.empty(self.size)
-        self.module.call_mass_forcing(_vec(q), _vec(u), _vec(params), float(omega_d), mass, out)
-        return out
-
-    def rhs(self, y: np.ndarray, params: np.ndarray, omega_d: float = 0.0) -> np.ndarray:
-        """dy/dt of the first-order system; raises if M(q) is not positive definite."""
-        out = np.empty(2 * self.size)
-        if not self.module.rhs(_vec(y), _vec(params), float(omega_d), out,
-                               self.module.workspace()):  # fmt: skip
-            raise FloatingPointError("mass matrix not positive definite at this state")
+        self.kernel("mass_forcing")(_vec(q), _vec(u), _vec(params), omega_d, mass, out)
         return out
 
     def residual(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """E(q): the 5+n equilibrium equations in the Appendix's sign."""
         out = np.empty(self.size)
-        self.module.call_residual(_vec(q), _vec(params), out)
+        self.kernel("residual")(_vec(q), _vec(params), out)
         return out
 
     def jacobian(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """∂E/∂q, exact."""
         values = np.empty(self.size)
         out = np.empty((self.size, self.size))
-        self.module.call_equilibrium(_vec(q), _vec(params), values, out)
+        self.kernel("equilibrium")(_vec(q), _vec(params), values, out)
         return out
 
-    @property
-    def transient(self) -> ModuleType:
-        """The generated time-integration module (made on first use)."""
-        return _load_part(self.n_balls, self.torsional_damping_frame, "transient")[1]
+    # --- drivers -----------------------------------------------------------------------
 
-    def drivers(self, task: str) -> Drivers:
-        """The entry points of ``task`` (:data:`._tiers.TASKS`): compiled, or interpreted
-        while they compile in the background (``$BALLBALANCER_COMPILE``)."""
-        return drivers(self, task)
+    def rhs(self, y: np.ndarray, params: np.ndarray, omega_d: float = 0.0) -> np.ndarray:
+        """dy/dt of the first-order system; raises if M(q) is not positive definite."""
+        out = np.empty(2 * self.size)
+        if not _dynamics.rhs_once(
+            self.kernels("transient"), _vec(y), _vec(params), float(omega_d), out
+        ):
+            raise FloatingPointError("mass matrix not positive definite at this state")
+        return out
+
+    def rhs_repeat(self, y: np.ndarray, params: np.ndarray, count: int) -> float:
+        """The rhs ``count`` times in a compiled loop (a checksum): the benchmark of its
+        throughput."""
+        return float(
+            _dynamics.rhs_repeat(self.kernels("transient"), _vec(y), _vec(params), 0.0, int(count))
+        )
 
     def characteristic_distance(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """Eq. (32): d_i (m) for each ball at state q (NaN where undefined)."""
         out = np.empty(self.n_balls)
-        self.module.characteristic(_vec(q), _vec(params), out)
+        _equilibrium.characteristic(self.kernels("equilibria"), _vec(q), _vec(params), out)
         return out
 
     def equilibrium_state_matrix(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """The 2(5+n)×2(5+n) linearisation of dy/dt at an equilibrium q (u = 0, ω̇ = 0)."""
         out = np.empty((2 * self.size, 2 * self.size))
-        if not self.module.equilibrium_state_matrix(_vec(q), _vec(params), out):
+        if not _equilibrium.equilibrium_state_matrix(
+            self.kernels("equilibria"), _vec(q), _vec(params), out
+        ):
             raise FloatingPointError("mass matrix not positive definite at this state")
         return out
 
     def state_matrix(self, y: np.ndarray, params: np.ndarray, omega_d: float = 0.0) -> np.ndarray:
         """The linearisation ∂(dy/dt)/∂y at any state y = (q, u)."""
         out = np.empty((2 * self.size, 2 * self.size))
-        _, linear = _load_part(self.n_balls, self.torsional_damping_frame, "linear")
-        if not linear.state_matrix(_vec(y), _vec(params), float(omega_d), out):
+        kernels = self.kernels("equilibria", "transient", "linear")
+        if not _dynamics.state_matrix(kernels, _vec(y), _vec(params), float(omega_d), out):
             raise FloatingPointError("mass matrix not positive definite at this state")
         return out
 
+    def newton_starts(
+        self, starts: np.ndarray, params: np.ndarray, settings: NewtonSettings
+    ) -> NewtonResults:
+        """Damped Newton from every row of ``starts`` (:func:`._equilibrium.newton_solve`)."""
+        self.prepare("equilibria")
+        count = starts.shape[0]
+        results = NewtonResults(
+            np.empty((count, self.size)),
+            np.empty(count, dtype=np.int64),
+            np.empty(count, dtype=np.int64),
+            np.empty(count),
+            np.empty(count),
+        )
+        _equilibrium.newton_starts(
+            self.kernels("equilibria"),
+            _matrix(starts),
+            _vec(params),
+            _newton_settings(settings),
+            results,
+        )
+        return results
 
-def _vec(values: np.ndarray) -> np.ndarray:
+    def describe(self, states: np.ndarray, params: np.ndarray) -> Descriptions | None:
+        """State matrix at rest, E, ∂E/∂q and d_i at every row of ``states``; None if the
+        mass matrix is not positive definite at one of them."""
+        self.prepare("equilibria")
+        count, size = states.shape[0], self.size
+        out = Descriptions(
+            np.empty((count, 2 * size, 2 * size)),
+            np.empty((count, size)),
+            np.empty((count, size, size)),
+            np.empty((count, self.n_balls)),
+        )
+        ok = _equilibrium.describe_batch(
+            self.kernels("equilibria"), _matrix(states), _vec(params), out
+        )
+        return out if ok else None
+
+    def tangent(
+        self, z: np.ndarray, reference: np.ndarray, problem: ArclengthProblem
+    ) -> tuple[np.ndarray, float]:
+        """Unit branch tangent at scaled point z, oriented along ``reference``, and the sign
+        of the bordered determinant (0: singular)."""
+        self.prepare("continue")
+        out = np.empty(self.size + 1)
+        det = _arclength.tangent(
+            self.kernels(*TASKS["continue"]), _vec(z), _vec(reference), _problem(problem), out
+        )
+        return out, float(det)
+
+    def correct(
+        self,
+        z_pred: np.ndarray,
+        direction: np.ndarray,
+        problem: ArclengthProblem,
+        *,
+        tolerance: float,
+        max_iterations: int,
+    ) -> np.ndarray | None:
+        """The point on the branch that the corrector reaches from ``z_pred`` (fixing
+        direction·(z − z_pred) = 0), or None if it does not converge."""
+        self.prepare("continue")
+        z = _vec(z_pred).copy()
+        ok, _ = _arclength.corrector(
+            self.kernels(*TASKS["continue"]),
+            z,
+            _vec(z_pred),
+            _vec(direction),
+            _problem(problem),
+            float(tolerance),
+            int(max_iterations),
+        )
+        return z if ok else None
+
+    def trace_branch(
+        self,
+        z0: np.ndarray,
+        t0: np.ndarray,
+        problem: ArclengthProblem,
+        controls: TraceControls,
+        max_points: int,
+    ) -> Trace:
+        """Pseudo-arclength continuation from z0 along t0 (:func:`._arclength.trace_branch`)."""
+        self.prepare("continue")
+        width = self.size + 1
+        points = TracedPoints(
+            np.empty((max_points, width)),
+            np.empty((max_points, width)),
+            np.empty(max_points),
+            np.empty(max_points),
+        )
+        count, end = _arclength.trace_branch(
+            self.kernels(*TASKS["continue"]),
+            _vec(z0),
+            _vec(t0),
+            _problem(problem),
+            _controls(controls),
+            points,
+        )
+        return Trace(TracedPoints(*(a[:count] for a in points)), BranchEnd(end))
+
+    def branch_state_matrices(self, points: np.ndarray, problem: ArclengthProblem) -> np.ndarray:
+        """The state matrix at rest at every scaled branch point."""
+        self.prepare("continue")
+        out = np.empty((points.shape[0], 2 * self.size, 2 * self.size))
+        _arclength.branch_state_matrices(
+            self.kernels(*TASKS["continue"]), _matrix(points), _problem(problem), out
+        )
+        return out
+
+    def integrate(
+        self,
+        y: np.ndarray,
+        t_end: float,
+        t_eval: np.ndarray,
+        params: np.ndarray,
+        profile: SpeedTable,
+        steps: StepControl,
+        settle: SettleControl,
+        out: np.ndarray,
+        step_times: np.ndarray,
+    ) -> Integration:
+        """DOP853 from (0, y) to t_end (:func:`._dop853.integrate`); ``y`` (updated in place:
+        the state reached), ``out`` (samples) and ``step_times`` are filled."""
+        from . import _dop853  # imports scipy.integrate: only where it is needed
+
+        self.prepare("simulate")
+        result = _dop853.integrate(
+            self.kernels("transient"),
+            y,
+            0.0,
+            float(t_end),
+            _vec(t_eval),
+            _vec(params),
+            _speeds(profile),
+            _steps(steps),
+            _settle(settle),
+            out,
+            step_times,
+        )
+        return Integration(*result)
+
+    def torque_samples(
+        self, times: np.ndarray, states: np.ndarray, params: np.ndarray, profile: SpeedTable
+    ) -> np.ndarray | None:
+        """Columns ω, ω̇ and the drive torque at each sample; None if the mass matrix is not
+        positive definite at one of them."""
+        from . import _dop853
+
+        self.prepare("simulate")
+        out = np.full((times.shape[0], 3), np.nan)
+        ok = _dop853.torque_samples(
+            self.kernels("transient"),
+            _vec(times),
+            _matrix(states),
+            _vec(params),
+            _speeds(profile),
+            out,
+        )
+        return out if ok else None
+
+
+def _vec(values: object) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float64)
 
 
+def _matrix(values: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(values, dtype=np.float64).reshape(values.shape)
+
+
+def _newton_settings(s: NewtonSettings) -> NewtonSettings:
+    return NewtonSettings(
+        _vec(s.residual_scale),
+        _vec(s.variable_scale),
+        float(s.tolerance),
+        int(s.max_iterations),
+        float(s.max_step),
+    )
+
+
+def _problem(p: ArclengthProblem) -> ArclengthProblem:
+    return ArclengthProblem(
+        _vec(p.p),
+        int(p.parameter_index),
+        _vec(p.variable_scale),
+        float(p.parameter_scale),
+        _vec(p.residual_scale),
+    )
+
+
+def _controls(c: TraceControls) -> TraceControls:
+    return TraceControls(
+        float(c.low),
+        float(c.high),
+        float(c.step),
+        float(c.min_step),
+        float(c.max_step),
+        float(c.tolerance),
+        _vec(c.bounds),
+    )
+
+
+def _speeds(s: SpeedTable) -> SpeedTable:
+    return SpeedTable(_vec(s.times), _vec(s.speeds))
+
+
+def _steps(s: StepControl) -> StepControl:
+    return StepControl(
+        float(s.rtol), _vec(s.atol), float(s.max_step), float(s.first_step), int(s.max_steps)
+    )
+
+
+def _settle(s: SettleControl) -> SettleControl:
+    return SettleControl(_vec(s.rate_tol), float(s.hold), bool(s.stop), _vec(s.blow_up))
+
+
+# --- warm-up calls: each task's drivers, called once with the types of real calls --------
+
+
+def _warm_equilibria(model: CompiledModel) -> None:
+    size, p = model.size, np.ones(len(PARAMETER_NAMES))
+    settings = NewtonSettings(np.ones(size), np.ones(size), 1e-13, 1, 0.5)
+    model.newton_starts(np.zeros((0, size)), p, settings)
+    model.describe(np.zeros((0, size)), p)
+
+
+def _warm_continuation(model: CompiledModel) -> None:
+    size, p = model.size, np.ones(len(PARAMETER_NAMES))
+    problem = ArclengthProblem(p, 0, np.ones(size), 1.0, np.ones(size))
+    z = np.zeros(size + 1)
+    model.tangent(z, z, problem)
+    model.correct(z, z, problem, tolerance=1.0, max_iterations=0)
+    controls = TraceControls(0.0, 1.0, 0.1, 0.01, 0.2, 1.0, np.ones(size))
+    model.trace_branch(z, z, problem, controls, 1)
+    model.branch_state_matrices(np.zeros((0, size + 1)), problem)
+
+
+def _warm_simulate(model: CompiledModel) -> None:
+    width, p = 2 * model.size, np.ones(len(PARAMETER_NAMES))
+    profile = SpeedTable(np.zeros(1), np.ones(1))
+    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
+    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
+    empty = np.zeros(0)
+    model.integrate(
+        np.zeros(width), 0.0, empty, p, profile, steps, settle, np.zeros((0, width)), empty
+    )
+    model.torque_samples(empty, np.zeros((0, width)), p, profile)
+
+
+_WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
+    "equilibria": _warm_equilibria,
+    "simulate": _warm_simulate,
+    "continue": _warm_continuation,
+}
+
+
+def _stamp() -> str:
+    import llvmlite.binding as llvm
+
+    return (
+        f"python{sys.version_info.major}.{sys.version_info.minor}-numba{numba.__version__}"
+        f"-{llvm.get_host_cpu_name()}"
+    )
+
+
+def _ready_marker(task: str) -> Path:
+    """Written once ``task``'s drivers are in numba's cache (only for messages: whether a
+    first use will compile)."""
+    return writable_cache_dir("numba") / f"prepared-{task}-{_stamp()}"
+
+
+def _write_marker(task: str) -> None:
+    try:
+        _ready_marker(task).touch()
+    except OSError:
+        pass
+
+
+def first_use_notice(n_balls: int, torsional_damping_frame: str, task: str) -> str | None:
+    """What a first use of ``task`` will spend seconds on (compiling the drivers, deriving
+    kernels with sympy), as one line for a status display; None if nothing.
+    """
+    needs = []
+    if not _ready_marker(task).exists():
+        needs.append(f"compiling {_DESCRIPTIONS[task]} (once per machine)")
+    if not all(
+        shipped_path(n_balls, torsional_damping_frame, part).exists() for part in TASKS[task]
+    ):
+        needs.append(f"deriving the kernels of n = {n_balls} with sympy (once)")
+    return "; ".join(needs) + "…" if needs else None
+
+
+def compile_task(n_balls: int, torsional_damping_frame: str, task: str) -> None:
+    """Compile ``task`` (:data:`TASKS`) for a model now — ``ballbalancer compile`` — so
+    that its first use is fast (container images, cluster nodes before a sweep)."""
+    if task not in TASKS:
+        raise ValueError(f"task = {task!r}: must be one of {', '.join(TASKS)}")
+    compile_model(n_balls, torsional_damping_frame).prepare(task)
+
+
 @lru_cache(maxsize=32)
-def _load_part(n_balls: int, torsional_damping_frame: str, part: str) -> tuple[Path, ModuleType]:
-    key = _source_hash()
-    name = module_name(n_balls, torsional_damping_frame, key, part)
-    directory = writable_cache_dir()
-    if part != "core":  # the other parts import the core module by name
-        _load_part(n_balls, torsional_damping_frame, "core")
-    path = directory / f"{name}.py"
-    if not path.exists():
-        kernels = kernel_text(n_balls, torsional_damping_frame, part)
-        source = assemble_source(n_balls, torsional_damping_frame, key, part, kernels)
-        partial = directory / f".{name}.{os.getpid()}.tmp"
-        partial.write_text(source)
-        os.replace(partial, path)  # atomic: concurrent processes never see half a file
-    return path, _load_module(name, path)
-
-
-@lru_cache(maxsize=16)
-def compile_model(n_balls: int, torsional_damping_frame: str = "rotating") -> CompiledModel:
-    """Load (or generate, then load) the compiled kernels for ``n_balls`` balls.
+def compile_model(n_balls: int, torsional_damping_frame: str) -> CompiledModel:
+    """The compiled model of ``n_balls`` balls and a torsional damping frame (kernels are
+    loaded, and drivers compiled, on first use).
 
     Examples
     --------
     >>> from ballbalancer import reference_case
     >>> case = reference_case()
-    >>> model = compile_model(case.n_balls)
-    >>> params = np.array(list(case.parameter_values().values()))
-    >>> model.residual(np.zeros(7), params).shape
+    >>> model = compile_model(case.n_balls, case.support.torsional_damping_frame)
+    >>> model.residual(np.zeros(7), case.parameter_vector()).shape
     (7,)
     """
     if not isinstance(n_balls, int) or isinstance(n_balls, bool) or n_balls < 1:
         raise ValueError(f"n_balls = {n_balls!r}: must be a whole number >= 1")
-    if torsional_damping_frame not in FRAMES:
-        raise ValueError(
-            f"torsional_damping_frame = {torsional_damping_frame!r}: must be one of {FRAMES}"
-        )
-    path, module = _load_part(n_balls, torsional_damping_frame, "core")
-    return CompiledModel(n_balls, torsional_damping_frame, path, module)
+    return CompiledModel(n_balls, check_frame(torsional_damping_frame))

@@ -16,10 +16,10 @@ from typing import Any, Literal
 
 import sympy as sp
 
+from ..case import PARAMETER_NAMES, TorsionalDampingFrame
 from ._lagrange import derive_lagrange
 from ._newton_euler import derive_newton_euler
-from ._symbolic import Route, SymbolicModel, TorsionalDampingFrame, steady
-from ._symbols import PARAMETER_NAMES
+from ._symbolic import Route, SymbolicModel, steady
 
 __all__ = ["derive", "model_to_json", "model_to_latex", "model_to_text"]
 
@@ -120,10 +120,22 @@ def model_to_text(model: SymbolicModel, *, equations_of_motion: bool = False) ->
 
 
 _LATEX_NAMES = {
-    "x_c": r"x_c", "y_c": r"y_c", "z_c": r"z_c", "gamma1": r"\gamma_1", "gamma2": r"\gamma_2",
-    "eps": r"\varepsilon", "psi": r"\psi", "theta": r"\theta", "omega": r"\omega",
-    "m_b": r"m_b", "k_T": r"k_T", "c_T": r"c_T", "c_b": r"c_b", "J_T": r"J_T", "J_p": r"J_p",
-}  # fmt: skip
+    "x_c": r"x_c",
+    "y_c": r"y_c",
+    "z_c": r"z_c",
+    "gamma1": r"\gamma_1",
+    "gamma2": r"\gamma_2",
+    "eps": r"\varepsilon",
+    "psi": r"\psi",
+    "theta": r"\theta",
+    "omega": r"\omega",
+    "m_b": r"m_b",
+    "k_T": r"k_T",
+    "c_T": r"c_T",
+    "c_b": r"c_b",
+    "J_T": r"J_T",
+    "J_p": r"J_p",
+}
 
 
 def _latex_names(model: SymbolicModel) -> dict[sp.Symbol, str]:

@@ -14,13 +14,15 @@ the steady ball force ``m_b Ω×(Ω×r)`` is along ``L_1i``, the numerator is Eq
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
 import sympy as sp
 
+from ..case import PARAMETER_NAMES
 from . import _kinematics as kin
-from ._symbols import PARAMETER_NAMES, Symbols, symbols_for
+from ._symbols import Symbols, symbols_for
 
 __all__ = ["characteristic_distance", "characteristic_terms"]
 
@@ -42,7 +44,7 @@ def characteristic_terms(s: Symbols, i: int) -> tuple[sp.Expr, sp.Expr]:
 
 
 @lru_cache(maxsize=1)
-def _compiled_terms():  # noqa: ANN202 - a lambdified function
+def _compiled_terms() -> Callable[..., tuple[np.ndarray, np.ndarray]]:
     s = symbols_for(1)
     numerator, norm_sq = characteristic_terms(s, 0)
     args = (*s.q, *s.params)

@@ -27,6 +27,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..case import TorsionalDampingFrame, check_frame
 from . import _kinematics as kin
 from ._symbolic import (
     GENERIC_BALL,
@@ -34,9 +35,7 @@ from ._symbolic import (
     Energies,
     EquilibriumEquations,
     SymbolicModel,
-    TorsionalDampingFrame,
     assemble,
-    check_frame,
     rename_generic_ball,
     steady,
 )

@@ -34,6 +34,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..case import TorsionalDampingFrame, check_frame
 from . import _kinematics as kin
 from ._symbolic import (
     GENERIC_BALL,
@@ -41,9 +42,7 @@ from ._symbolic import (
     GENERIC_BALL_RATE,
     EquilibriumEquations,
     SymbolicModel,
-    TorsionalDampingFrame,
     assemble,
-    check_frame,
 )
 from ._symbols import Symbols, symbols_for
 

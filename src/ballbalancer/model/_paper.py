@@ -30,14 +30,28 @@ __all__ = [
 sin, cos = sp.sin, sp.cos
 
 
-def _common(s: Symbols):  # noqa: ANN202 - a tuple of many symbols
+def _common(s: Symbols) -> tuple[sp.Symbol, ...]:
     x, y, z, g1, g2 = s.q[:5]
     p = s.p
     return (
-        x, y, z, g1, g2,
-        p("m"), p("eps"), p("psi"), p("m_b"), p("R"), p("k"), p("c"), p("k_T"),
-        p("J_T"), p("J_p"), p("theta"), p("omega"),
-    )  # fmt: skip
+        x,
+        y,
+        z,
+        g1,
+        g2,
+        p("m"),
+        p("eps"),
+        p("psi"),
+        p("m_b"),
+        p("R"),
+        p("k"),
+        p("c"),
+        p("k_T"),
+        p("J_T"),
+        p("J_p"),
+        p("theta"),
+        p("omega"),
+    )
 
 
 def eq_12(s: Symbols) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
@@ -67,19 +81,33 @@ def eq_18(s: Symbols) -> sp.Expr:
     x, y, z, g1, g2, m, eps, psi, m_b, R, k, c, k_T, J_T, J_p, th, w = _common(s)
     b = s.betas
     return (
-        m * eps**2 * w**2 / 2
-        * (-sin(2 * psi) * cos(2 * g1) * sin(g2)
-           + sin(2 * g1) * (sin(psi) ** 2 - cos(psi) ** 2 * sin(g2) ** 2))
+        m
+        * eps**2
+        * w**2
+        / 2
+        * (
+            -sin(2 * psi) * cos(2 * g1) * sin(g2)
+            + sin(2 * g1) * (sin(psi) ** 2 - cos(psi) ** 2 * sin(g2) ** 2)
+        )
         + m * eps * w**2 * (sin(psi) * sin(g1) - cos(psi) * cos(g1) * sin(g2)) * y
         + w**2 * cos(g2) ** 2 * sin(g1) * cos(g1) * (J_p - J_T)
-        + m_b * R**2 * w**2 / 2
-        * sp.Add(*(-sin(2 * bi) * cos(2 * g1) * sin(g2 + th)
-                   + sin(2 * g1) * (sin(bi) ** 2 - cos(bi) ** 2 * sin(g2 + th) ** 2)
-                   for bi in b))
-        + m_b * R * w**2
+        + m_b
+        * R**2
+        * w**2
+        / 2
+        * sp.Add(
+            *(
+                -sin(2 * bi) * cos(2 * g1) * sin(g2 + th)
+                + sin(2 * g1) * (sin(bi) ** 2 - cos(bi) ** 2 * sin(g2 + th) ** 2)
+                for bi in b
+            )
+        )
+        + m_b
+        * R
+        * w**2
         * sp.Add(*((sin(bi) * sin(g1) - cos(bi) * cos(g1) * sin(g2 + th)) * y for bi in b))
         + k_T * g1
-    )  # fmt: skip
+    )
 
 
 def eq_24(s: Symbols) -> sp.Expr:
@@ -87,17 +115,30 @@ def eq_24(s: Symbols) -> sp.Expr:
     x, y, z, g1, g2, m, eps, psi, m_b, R, k, c, k_T, J_T, J_p, th, w = _common(s)
     b = s.betas
     return (
-        m * eps**2 * w**2 / 4
+        m
+        * eps**2
+        * w**2
+        / 4
         * (-sin(2 * psi) * sin(2 * g1) * cos(g2) + 2 * sin(2 * g2) * cos(psi) ** 2 * cos(g1) ** 2)
         + m * eps * w**2 * cos(psi) * (x * sin(g2) - y * sin(g1) * cos(g2))
         + w**2 * cos(g1) ** 2 * sin(g2) * cos(g2) * (J_p - J_T)
-        + m_b * R**2 * w**2 / 4
-        * sp.Add(*(-sin(2 * bi) * sin(2 * g1) * cos(g2 + th)
-                   + 2 * sin(2 * (g2 + th)) * cos(bi) ** 2 * cos(g1) ** 2 for bi in b))
-        + m_b * R * w**2
+        + m_b
+        * R**2
+        * w**2
+        / 4
+        * sp.Add(
+            *(
+                -sin(2 * bi) * sin(2 * g1) * cos(g2 + th)
+                + 2 * sin(2 * (g2 + th)) * cos(bi) ** 2 * cos(g1) ** 2
+                for bi in b
+            )
+        )
+        + m_b
+        * R
+        * w**2
         * sp.Add(*(cos(bi) * (x * sin(g2 + th) - y * sin(g1) * cos(g2 + th)) for bi in b))
         + k_T * g2
-    )  # fmt: skip
+    )
 
 
 def eq_25_printed(s: Symbols, i: int) -> sp.Matrix:
@@ -105,17 +146,23 @@ def eq_25_printed(s: Symbols, i: int) -> sp.Matrix:
     x, y, z, g1, g2, m, eps, psi, m_b, R, k, c, k_T, J_T, J_p, th, w = _common(s)
     bi = s.betas[i]
     a = g2 + th
-    return -m_b * w**2 * sp.Matrix(
-        [
-            R * cos(bi) * (cos(g1) ** 2 * cos(a) ** 2 + sin(g1) ** 2)
-            + R * sin(bi) * sin(g1) * cos(g1) * sin(a)
-            + cos(a) * x + sin(g1) * sin(a) * y,
-            R * cos(g1) * (sin(bi) * cos(g1) + cos(bi) * sin(g1) * sin(a)) + cos(g1) * y,
-            R * sin(bi) * sin(g1) * cos(g1) * cos(a)
-            - R * cos(bi) * cos(g1) ** 2 * sin(a) * cos(a)
-            - sin(a) * x + sin(g1) * cos(a) * y,
-        ]
-    )  # fmt: skip
+    return (
+        -m_b
+        * w**2
+        * sp.Matrix(
+            [
+                R * cos(bi) * (cos(g1) ** 2 * cos(a) ** 2 + sin(g1) ** 2)
+                + R * sin(bi) * sin(g1) * cos(g1) * sin(a)
+                + cos(a) * x
+                + sin(g1) * sin(a) * y,
+                R * cos(g1) * (sin(bi) * cos(g1) + cos(bi) * sin(g1) * sin(a)) + cos(g1) * y,
+                R * sin(bi) * sin(g1) * cos(g1) * cos(a)
+                - R * cos(bi) * cos(g1) ** 2 * sin(a) * cos(a)
+                - sin(a) * x
+                + sin(g1) * cos(a) * y,
+            ]
+        )
+    )
 
 
 def eq_27(s: Symbols, i: int) -> sp.Expr:
@@ -126,9 +173,8 @@ def eq_27(s: Symbols, i: int) -> sp.Expr:
         -cos(2 * bi) * sin(g1) * cos(g1) * sin(g2 + th)
         + sin(bi) * cos(bi) * (sin(g1) ** 2 - cos(g1) ** 2 * sin(g2 + th) ** 2)
     ) + m_b * R * w**2 * (
-        x * sin(bi) * cos(g2 + th)
-        - y * (cos(bi) * cos(g1) - sin(bi) * sin(g1) * sin(g2 + th))
-    )  # fmt: skip
+        x * sin(bi) * cos(g2 + th) - y * (cos(bi) * cos(g1) - sin(bi) * sin(g1) * sin(g2 + th))
+    )
 
 
 def eq_33_numerator(s: Symbols, i: int) -> sp.Expr:
@@ -139,9 +185,8 @@ def eq_33_numerator(s: Symbols, i: int) -> sp.Expr:
         -cos(2 * bi) * sin(g1) * cos(g1) * sin(g2 + th)
         + sin(bi) * cos(bi) * (sin(g1) ** 2 - cos(g1) ** 2 * sin(g2 + th) ** 2)
     ) + R * (
-        x * sin(bi) * cos(g2 + th)
-        - y * (cos(bi) * cos(g1) - sin(bi) * sin(g1) * sin(g2 + th))
-    )  # fmt: skip
+        x * sin(bi) * cos(g2 + th) - y * (cos(bi) * cos(g1) - sin(bi) * sin(g1) * sin(g2 + th))
+    )
 
 
 def appendix_13(s: Symbols) -> tuple[sp.Expr, ...]:
@@ -232,4 +277,4 @@ def appendix_13(s: Symbols) -> tuple[sp.Expr, ...]:
         * (x * sin(bi) * cos(th + g2) - y * (cos(bi) * cos(g1) - sin(bi) * sin(g1) * sin(th + g2)))
         for bi in b
     )
-    return (a13, b13, c13, d13, e13, *f13)  # fmt: skip
+    return (a13, b13, c13, d13, e13, *f13)

@@ -7,6 +7,7 @@ from typing import Literal
 
 import sympy as sp
 
+from ..case import TorsionalDampingFrame
 from ._symbols import Symbols
 
 __all__ = [
@@ -14,22 +15,11 @@ __all__ = [
     "EquilibriumEquations",
     "Route",
     "SymbolicModel",
-    "TorsionalDampingFrame",
     "assemble",
     "steady",
 ]
 
 Route = Literal["newton-euler", "lagrange"]
-TorsionalDampingFrame = Literal["rotating", "stationary"]
-
-TORSIONAL_DAMPING_FRAMES: tuple[str, ...] = ("rotating", "stationary")
-
-
-def check_frame(frame: str) -> None:
-    if frame not in TORSIONAL_DAMPING_FRAMES:
-        raise ValueError(
-            f"torsional_damping_frame = {frame!r}: must be one of {TORSIONAL_DAMPING_FRAMES}"
-        )
 
 
 @dataclass(frozen=True)

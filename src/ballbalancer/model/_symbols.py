@@ -15,7 +15,8 @@ import sympy as sp
 
 __all__ = ["PARAMETER_NAMES", "Symbols", "symbols_for"]
 
-from .._names import PARAMETER_NAMES, coordinate_names
+from .._names import coordinate_names
+from ..case import PARAMETER_NAMES
 
 
 def _real(name: str) -> sp.Symbol:
@@ -43,10 +44,6 @@ class Symbols:
     @property
     def betas(self) -> tuple[sp.Symbol, ...]:
         return self.q[5:]
-
-    @property
-    def beta_rates(self) -> tuple[sp.Symbol, ...]:
-        return self.u[5:]
 
     def p(self, name: str) -> sp.Symbol:
         """The parameter symbol called ``name`` (one of :data:`PARAMETER_NAMES`)."""

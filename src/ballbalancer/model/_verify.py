@@ -91,12 +91,20 @@ def verify_paper(n_balls: int) -> PaperCheck:
         checks.append(IdentityCheck(name, statement, identical(left, right), expected))
 
     for j, name in enumerate(names):
-        add(f"routes[{name}]", f"Newton–Euler ≡ Euler–Lagrange, {name} equation",
-            newton[j], lagrange[j])  # fmt: skip
+        add(
+            f"routes[{name}]",
+            f"Newton–Euler ≡ Euler–Lagrange, {name} equation",
+            newton[j],
+            lagrange[j],
+        )
     for j, label in enumerate(("13a", "13b", "13c")):
         add(f"eq12.{j + 1}", f"printed (12.{j + 1}) ≡ −({label})", printed_12[j], -appendix[j])
-        add(f"eq12.{j + 1}-derived", f"printed (12.{j + 1}) ≡ derived (12.{j + 1})",
-            printed_12[j], raw[j])  # fmt: skip
+        add(
+            f"eq12.{j + 1}-derived",
+            f"printed (12.{j + 1}) ≡ derived (12.{j + 1})",
+            printed_12[j],
+            raw[j],
+        )
     add("eq18", "printed (18) ≡ (13d)", paper.eq_18(s), appendix[3])
     add("eq18-derived", "printed (18) ≡ derived from Eq. (17)", paper.eq_18(s), raw[3])
     add("eq24", "printed (24) ≡ (13e)", paper.eq_24(s), appendix[4])
@@ -104,25 +112,45 @@ def verify_paper(n_balls: int) -> PaperCheck:
     for i in range(n_balls):
         b = f"β{i + 1}"
         add(f"eq27[{i + 1}]", f"printed (27) ≡ (13f), ball {b}", paper.eq_27(s, i), appendix[5 + i])
-        add(f"eq27[{i + 1}]-derived", f"printed (27) ≡ derived from Eq. (26), ball {b}",
-            paper.eq_27(s, i), raw[5 + i])  # fmt: skip
+        add(
+            f"eq27[{i + 1}]-derived",
+            f"printed (27) ≡ derived from Eq. (26), ball {b}",
+            paper.eq_27(s, i),
+            raw[5 + i],
+        )
     for j, name in enumerate(names):
         label = ("13a", "13b", "13c", "13d", "13e")[j] if j < 5 else "13f"
-        add(f"appendix[{name}]", f"printed ({label}) ≡ Euler–Lagrange, {name} equation",
-            appendix[j], lagrange[j])  # fmt: skip
+        add(
+            f"appendix[{name}]",
+            f"printed ({label}) ≡ Euler–Lagrange, {name} equation",
+            appendix[j],
+            lagrange[j],
+        )
     true_25 = _true_eq_25(s, 0)
     printed_25 = paper.eq_25_printed(s, 0)
     add("eq25.1", "printed (25) component 1 ≡ T3 T2 F'_B1", printed_25[0], true_25[0])
     add("eq25.2", "printed (25) component 2 ≡ T3 T2 F'_B1", printed_25[1], true_25[1])
-    add("eq25.3-typo", "printed (25) component 3 ≡ T3 T2 F'_B1 (erratum: it is the negative)",
-        printed_25[2], true_25[2], expected=False)  # fmt: skip
-    add("eq25.3-corrected", "−(printed (25) component 3) ≡ T3 T2 F'_B1",
-        -printed_25[2], true_25[2])  # fmt: skip
+    add(
+        "eq25.3-typo",
+        "printed (25) component 3 ≡ T3 T2 F'_B1 (erratum: it is the negative)",
+        printed_25[2],
+        true_25[2],
+        expected=False,
+    )
+    add("eq25.3-corrected", "−(printed (25) component 3) ≡ T3 T2 F'_B1", -printed_25[2], true_25[2])
     for i in range(n_balls):
         numerator, _ = characteristic_terms(s, i)
         numerator = numerator.xreplace(zero)
-        add(f"eq33[{i + 1}]", f"printed (33) ≡ Δ·(L1×L2) from Eqs. (29)–(31), ball {i + 1}",
-            paper.eq_33_numerator(s, i), numerator)  # fmt: skip
-        add(f"d=0[{i + 1}]", f"Δ·(L1×L2) ≡ (27)/(m_b ω²), ball {i + 1}",
-            numerator, paper.eq_27(s, i) / mb_w2)  # fmt: skip
+        add(
+            f"eq33[{i + 1}]",
+            f"printed (33) ≡ Δ·(L1×L2) from Eqs. (29)–(31), ball {i + 1}",
+            paper.eq_33_numerator(s, i),
+            numerator,
+        )
+        add(
+            f"d=0[{i + 1}]",
+            f"Δ·(L1×L2) ≡ (27)/(m_b ω²), ball {i + 1}",
+            numerator,
+            paper.eq_27(s, i) / mb_w2,
+        )
     return PaperCheck(n_balls, tuple(checks), time.perf_counter() - start)

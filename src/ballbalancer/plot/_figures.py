@@ -8,15 +8,18 @@ Axes carry their quantities with units.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.projections.polar import PolarAxes
+
     from ..analysis import BranchSet, Equilibrium
-    from ..simulate import Trajectory
+    from ..transient import Trajectory
 
 __all__ = [
     "plot_ball_positions",
@@ -32,14 +35,16 @@ _UNSTABLE = "#d62728"
 _MARGINAL = "#ff7f0e"
 
 
-def _axes(ax: Axes | None, size: tuple[float, float] = (6.4, 4.2), **kw) -> tuple[Figure, Axes]:  # noqa: ANN003
+def _axes(
+    ax: Axes | None, size: tuple[float, float] = (6.4, 4.2), **kw: Any
+) -> tuple[Figure, Axes]:
     if ax is not None:
         return ax.figure, ax  # type: ignore[return-value]
     fig = Figure(figsize=size, layout="constrained")
     return fig, fig.add_subplot(**kw)
 
 
-def plot_response(curve, ax: Axes | None = None) -> Figure:  # noqa: ANN001 - xarray.Dataset
+def plot_response(curve: xr.Dataset, ax: Axes | None = None) -> Figure:
     """Steady whirl vs speed with the balancer (least-vibrating stable state) and without
     (the rotor alone, closed form), and the suppression ratio on a second axis."""
     fig, ax = _axes(ax)
@@ -108,7 +113,9 @@ def plot_bifurcation(
     return fig
 
 
-def plot_stability_map(data, field: str = "best_whirl", ax: Axes | None = None) -> Figure:  # noqa: ANN001
+def plot_stability_map(
+    data: xr.Dataset, field: str = "best_whirl", ax: Axes | None = None
+) -> Figure:
     """A two-parameter map of ``field`` (default: least stable whirl) with the boundary of the
     region where a stable balanced state exists."""
     fig, ax = _axes(ax)
@@ -130,8 +137,8 @@ def plot_stability_map(data, field: str = "best_whirl", ax: Axes | None = None) 
             colors="w",
             linewidths=1.5,
         )
-    ax.set_xlabel(f"{x_dim.replace('_', '.', 1)} [SI]")
-    ax.set_ylabel(f"{y_dim.replace('_', '.', 1)} [SI]")
+    ax.set_xlabel(f"{str(x_dim).replace('_', '.', 1)} [SI]")
+    ax.set_ylabel(f"{str(y_dim).replace('_', '.', 1)} [SI]")
     ax.set_title("Stable balanced state: inside the white line")
     return fig
 
@@ -192,7 +199,8 @@ def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Fig
     ax.plot(np.linspace(0, 2 * math.pi, 200), np.ones(200), color="0.6", lw=1)
     colour = {"stable": _STABLE, "unstable": _UNSTABLE}.get(equilibrium.stability.label, _MARGINAL)
     ax.plot(betas, np.ones_like(betas), "o", ms=12, color=colour, label="balls")
-    ax.set_rticks([])
-    ax.set_rlim(0, 1.2)
+    polar = cast("PolarAxes", ax)
+    polar.set_rticks([])
+    polar.set_rlim(0, 1.2)
     ax.set_title(f"Ball positions on the track [deg] ({equilibrium.stability.label})", fontsize=9)
     return fig

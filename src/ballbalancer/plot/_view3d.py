@@ -16,7 +16,7 @@ import numpy as np
 if TYPE_CHECKING:
     import plotly.graph_objects as go
 
-    from .._case import Case
+    from ..case import Case
 
 __all__ = ["characteristic_geometry", "plot_characteristic_3d"]
 

@@ -13,7 +13,6 @@ import html
 import io
 import math
 from collections.abc import Callable
-from dataclasses import fields
 from importlib.resources import files
 from pathlib import Path
 
@@ -22,12 +21,9 @@ import sympy as sp
 from matplotlib.figure import Figure
 
 from .. import __version__
-from .._case import Case
-from .._sections import SECTIONS
-from .._units import DIMENSIONS
-from ..analysis import continuation, find_equilibria, response_curve
-from ..model import _paper as paper
-from ..model import symbols_for
+from ..analysis import EquilibriumSet, continuation, find_equilibria, response_curve
+from ..case import PARAMETERS, Case
+from ..model import appendix_13, symbols_for
 from ..plot import (
     plot_ball_positions,
     plot_bifurcation,
@@ -36,7 +32,7 @@ from ..plot import (
     plot_response,
     plot_time_history,
 )
-from ..simulate import IntegratorOptions, SpeedProfile, simulate
+from ..transient import IntegratorOptions, SpeedProfile, simulate
 
 __all__ = ["REPORT_STEPS", "build_report"]
 
@@ -81,14 +77,12 @@ def _equation_svg(label: str, expression: sp.Expr) -> str:
 
 def _case_table(case: Case) -> str:
     rows = []
-    for name, cls in SECTIONS.items():
-        section = getattr(case, name)
-        for f in fields(cls):
-            dimension = f.metadata.get("dimension")
-            unit = DIMENSIONS[dimension].label if dimension else ""
-            value = getattr(section, f.name)
-            shown = f"{value:.6g}" if isinstance(value, float) else html.escape(str(value))
-            rows.append(f"<tr><td>[{name}] {f.name}</td><td>{shown}</td><td>{unit}</td></tr>")
+    for entry in PARAMETERS.values():
+        value = getattr(getattr(case, entry.section), entry.name)
+        shown = f"{value:.6g}" if isinstance(value, float) else html.escape(str(value))
+        rows.append(
+            f"<tr><td>[{entry.section}] {entry.name}</td><td>{shown}</td><td>{entry.unit}</td></tr>"
+        )
     return (
         "<table><tr><th>parameter</th><th>value (SI)</th><th>unit</th></tr>"
         + "".join(rows)
@@ -111,7 +105,7 @@ def _markdown_table(text: str) -> str:
     return out + "</table>"
 
 
-def _equilibria_table(found) -> str:  # noqa: ANN001 - EquilibriumSet
+def _equilibria_table(found: EquilibriumSet) -> str:
     rows = []
     for k, e in enumerate(found.equilibria, 1):
         label = e.stability.label
@@ -146,7 +140,7 @@ def build_report(
     omega_c = case.critical_speed
     step("equations")
     s = symbols_for(case.n_balls)
-    appendix = paper.appendix_13(s)
+    appendix = appendix_13(s)
     labels = ["13a", "13b", "13c", "13d", "13e"] + [
         f"13f, i = {i + 1}" for i in range(case.n_balls)
     ]

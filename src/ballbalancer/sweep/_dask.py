@@ -117,11 +117,15 @@ def run_on_dask(
     run = uuid.uuid4().hex[:12]
     futures = {
         client.submit(
-            task, base, keys, store.block_values(index, axes),
-            key=f"ballbalancer-sweep-{run}-{index}", retries=0,
+            task,
+            base,
+            keys,
+            store.block_values(index, axes),
+            key=f"ballbalancer-sweep-{run}-{index}",
+            retries=0,
         ): index
         for index in pending
-    }  # fmt: skip
+    }
     try:
         for future in as_completed(futures):
             write(futures[future], future.result())

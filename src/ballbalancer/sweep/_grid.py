@@ -15,19 +15,15 @@ Each bound or value is a number in SI units or a string with units, converted wi
 
 from __future__ import annotations
 
-import difflib
 import itertools
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .._case import Case
-from .._errors import CaseError
-from .._sections import SECTIONS
-from .._units import DIMENSIONS, to_si
+from ..case import PARAMETERS, Case, CaseError, Parameter, parameter
 
 __all__ = ["SWEEPABLE_KEYS", "GridAxis", "check_axes", "parse_grid"]
 
@@ -39,31 +35,13 @@ _COUNT_ALLOWED = "COUNT must be a whole number >= 1 (the number of values, both 
 _WHOLE = re.compile(r"[+-]?\d+")
 
 
-def _sweepable() -> dict[str, str | None]:
-    """``"section.key"`` -> dimension name, or None for an integer key (``balancer.balls``)."""
-    keys: dict[str, str | None] = {}
-    for name, cls in SECTIONS.items():
-        for f in fields(cls):
-            if "dimension" in f.metadata:
-                keys[f"{name}.{f.name}"] = f.metadata["dimension"]
-            elif f.type in (int, "int"):
-                keys[f"{name}.{f.name}"] = None
-    return keys
+#: The keys that can be swept (the registry's sweepable entries), in file order.
+SWEEPABLE_KEYS: tuple[str, ...] = PARAMETERS.keys_where("sweepable")
 
 
-#: Keys that can be swept -> their dimension (a key of ``DIMENSIONS``), None for integers.
-SWEEPABLE_KEYS: dict[str, str | None] = _sweepable()
-
-
-def _key_error(key: str) -> str:
-    """Why ``key`` cannot be swept, with a suggestion and the list of valid keys."""
-    valid = ", ".join(SWEEPABLE_KEYS)
-    section, _, name = key.partition(".")
-    if section in SECTIONS and name in {f.name for f in fields(SECTIONS[section])}:
-        return f"key {key!r} is not a number and cannot be swept; sweepable keys are {valid}"
-    match = difflib.get_close_matches(key, list(SWEEPABLE_KEYS), n=1, cutoff=0.6)
-    hint = f" (did you mean {match[0]!r}?)" if match else ""
-    return f"unknown key {key!r}{hint}; sweepable keys are {valid}"
+def _entry(key: str) -> Parameter:
+    """The registry entry of a sweepable ``key``; ValueError naming the allowed keys."""
+    return parameter(key, need="sweepable")
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,8 +77,7 @@ class GridAxis:
     spec: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        if self.key not in SWEEPABLE_KEYS:
-            raise ValueError(_key_error(str(self.key)))
+        entry = _entry(str(self.key))
         values = np.array(self.values, dtype=np.float64, ndmin=1)
         where = f"grid axis {self.key}"
         if values.ndim != 1 or values.size == 0:
@@ -114,7 +91,7 @@ class GridAxis:
                 f"{where}: values must be strictly increasing, but value {k + 1} "
                 f"({values[k]!r}) is followed by {values[k + 1]!r}"
             )
-        if SWEEPABLE_KEYS[self.key] is None:
+        if entry.kind == "count":
             if not np.all(values == np.round(values)):
                 raise ValueError(f"{where}: values must be whole numbers, got {values.tolist()}")
             values = values.astype(np.int64)
@@ -129,8 +106,7 @@ class GridAxis:
     @property
     def units(self) -> str:
         """SI unit of the values as shown to users (``"1"`` for an integer key)."""
-        dimension = SWEEPABLE_KEYS[self.key]
-        return "1" if dimension is None else DIMENSIONS[dimension].label
+        return PARAMETERS[self.key].unit or "1"
 
     @property
     def description(self) -> str:
@@ -189,18 +165,21 @@ def parse_grid(spec: str, case: Case) -> GridAxis:
     key, body = key.strip(), body.strip()
     if not sep or not key or not body:
         raise ValueError(f"grid {spec!r}: {_FORMS}")
-    if key not in SWEEPABLE_KEYS:
-        raise ValueError(f"grid {spec!r}: {_key_error(key)}")
+    try:
+        entry = _entry(key)
+    except ValueError as exc:
+        raise ValueError(f"grid {spec!r}: {exc}") from None
     if ":" in body:
-        values = _parse_range(spec, key, body)
+        values = _parse_range(spec, entry, body)
     else:
-        values = [_parse_value(spec, key, item) for item in body.split(",")]
-        for k in range(len(values) - 1):
-            if values[k + 1] <= values[k]:
+        listed = [_parse_value(spec, entry, item) for item in body.split(",")]
+        for k in range(len(listed) - 1):
+            if listed[k + 1] <= listed[k]:
                 raise ValueError(
                     f"grid {spec!r}: listed values must be strictly increasing, but "
-                    f"{values[k + 1]!r} follows {values[k]!r} (SI)"
+                    f"{listed[k + 1]!r} follows {listed[k]!r} (SI)"
                 )
+        values = np.array(listed)
     try:
         axis = GridAxis(key, np.asarray(values), spec=spec.strip())
     except ValueError as exc:
@@ -209,11 +188,12 @@ def parse_grid(spec: str, case: Case) -> GridAxis:
     return axis
 
 
-def _parse_range(spec: str, key: str, body: str) -> np.ndarray:
+def _parse_range(spec: str, entry: Parameter, body: str) -> np.ndarray:
+    key = entry.key
     parts = body.split(":")
     if len(parts) != 3:
         raise ValueError(f"grid {spec!r}: START:STOP:COUNT needs 3 parts, got {len(parts)}")
-    start, stop = (_parse_value(spec, key, part) for part in parts[:2])
+    start, stop = (_parse_value(spec, entry, part) for part in parts[:2])
     count_text = parts[2].strip()
     if not _WHOLE.fullmatch(count_text) or int(count_text) < 1:
         raise ValueError(f"grid {spec!r}: COUNT {count_text!r}: {_COUNT_ALLOWED}")
@@ -232,7 +212,7 @@ def _parse_range(spec: str, key: str, body: str) -> np.ndarray:
     if count > 1 and start == stop:
         raise ValueError(f"grid {spec!r}: START == STOP repeats one value {count} times")
     values = np.linspace(start, stop, count)
-    if SWEEPABLE_KEYS[key] is None:
+    if entry.kind == "count":
         rounded = np.round(values)
         if not np.allclose(values, rounded, rtol=0.0, atol=1e-9):
             raise ValueError(
@@ -243,16 +223,14 @@ def _parse_range(spec: str, key: str, body: str) -> np.ndarray:
     return values
 
 
-def _parse_value(spec: str, key: str, text: str) -> float:
+def _parse_value(spec: str, entry: Parameter, text: str) -> float:
     text = text.strip()
-    dimension = SWEEPABLE_KEYS[key]
-    if dimension is None:
+    if entry.kind == "count":
         if not _WHOLE.fullmatch(text):
-            raise ValueError(f"grid {spec!r}: value {text!r}: {key} must be a whole number")
+            raise ValueError(f"grid {spec!r}: value {text!r}: {entry.key} must be a whole number")
         return float(int(text))
-    section, _, name = key.partition(".")
     try:
-        return to_si(text, dimension=dimension, section=section, key=name)
+        return entry.to_si(text)
     except CaseError as exc:
         raise ValueError(f"grid {spec!r}: {exc}") from None
 

@@ -36,10 +36,9 @@ from rich.progress import (
 )
 from rich.text import Text
 
-from .._case import Case
-from .._case_io import apply_overrides
 from .._status import RESULTS
 from ..analysis import MAP_FIELDS, summary_vector
+from ..case import Case, apply_overrides
 from ._dask import dask_client, run_on_dask
 from ._grid import GridAxis, check_axes
 from ._store import (
@@ -226,8 +225,17 @@ def run_sweep(
                 # More workers than chunks would only cost start-up time.
                 size = None if n_workers is None else min(n_workers, len(pending))
                 with dask_client(size, scheduler if mode == "external" else None) as client:
-                    run_on_dask(client, compute_block, store, axes, base, keys, pending,
-                                write, local=mode == "local")  # fmt: skip
+                    run_on_dask(
+                        client,
+                        compute_block,
+                        store,
+                        axes,
+                        base,
+                        keys,
+                        pending,
+                        write,
+                        local=mode == "local",
+                    )
         except KeyboardInterrupt:
             interrupted = True
 

@@ -43,15 +43,14 @@ import zarr
 import zarr.errors
 
 from .. import __version__
-from .._case import Case
 from ..analysis import MAP_FIELDS
+from ..case import Case, flatten
 from ._grid import GridAxis
 
 __all__ = [
     "DEFAULT_CHUNK_POINTS",
     "SweepStore",
     "chunk_shape",
-    "flatten_case",
     "sweep_dataset",
 ]
 
@@ -105,15 +104,6 @@ def block_points(block: tuple[slice, ...]) -> int:
     return math.prod(s.stop - s.start for s in block)
 
 
-def flatten_case(case: Case) -> dict[str, Any]:
-    """``case.to_dict()`` as ``{"section.key": SI value}``."""
-    return {
-        f"{section}.{key}": value
-        for section, table in case.to_dict().items()
-        for key, value in table.items()
-    }
-
-
 def sweep_dataset(path: str | PathLike[str]) -> xr.Dataset:
     """Open a sweep store as an :class:`xarray.Dataset` (lazily, with dask).
 
@@ -138,8 +128,8 @@ class SweepStore:
                 f"{path} is not a ballbalancer sweep store (format {FORMAT_VERSION}); "
                 "give another --out"
             )
-        self.keys: tuple[str, ...] = tuple(attrs["grid_keys"])
-        done = group["done"]
+        self.keys: tuple[str, ...] = tuple(attrs["grid_keys"])  # type: ignore[arg-type]
+        done = self._array("done")
         self.shape: tuple[int, ...] = tuple(done.shape)
         self.chunks: tuple[int, ...] = tuple(done.chunks)
         self.blocks = chunk_blocks(self.shape, self.chunks)
@@ -188,7 +178,7 @@ class SweepStore:
             "chunk_shape": list(chunks),
             "torsional_damping_frame": case.support.torsional_damping_frame,
             "note": "the base values of the grid_keys below are replaced by the coordinates",
-            **flatten_case(case),
+            **flatten(case),
         }
         dataset = xr.Dataset(data, coords=coords, attrs=attrs)
         with warnings.catch_warnings():
@@ -221,7 +211,7 @@ class SweepStore:
                 f"{self.path} was written by ballbalancer {stored_version}, this is "
                 f"{__version__}; results could differ, so start a new --out"
             )
-        if list(attrs.get("fields", [])) != _FIELD_NAMES or any(
+        if list(attrs.get("fields", [])) != _FIELD_NAMES or any(  # type: ignore[arg-type]
             name not in self._group for name in _FIELD_NAMES
         ):
             raise ValueError(f"{self.path} lacks some result fields; start a new --out")
@@ -232,15 +222,15 @@ class SweepStore:
                 f"{', '.join(keys)}; {hint}"
             )
         for axis in axes:
-            stored = np.asarray(self._group[axis.dim][:])
-            if stored.shape != axis.values.shape or not np.array_equal(stored, axis.values):
+            grid = np.asarray(self._array(axis.dim)[:])
+            if grid.shape != axis.values.shape or not np.array_equal(grid, axis.values):
                 raise ValueError(
                     f"{self.path} was made for another grid of {axis.key}: "
-                    f"{_describe_values(stored, axis.units)} in the store, "
+                    f"{_describe_values(grid, axis.units)} in the store, "
                     f"{_describe_values(axis.values, axis.units)} now ({axis.description!r}); "
                     f"{hint}"
                 )
-        current = flatten_case(case)
+        current = flatten(case)
         for key, value in current.items():
             if key in keys:
                 continue  # swept: the base value is not used
@@ -259,9 +249,15 @@ class SweepStore:
                     f"{wanted}; leave out --chunk-points when resuming"
                 )
 
+    def _array(self, name: str) -> zarr.Array:
+        array = self._group[name]
+        if not isinstance(array, zarr.Array):
+            raise ValueError(f"{self.path}: {name} is not an array; give another --out")
+        return array
+
     def done_blocks(self) -> list[bool]:
         """For each block of :attr:`blocks`, whether it is completely done."""
-        done = np.asarray(self._group["done"][:])
+        done = np.asarray(self._array("done")[:])
         return [bool(np.all(done[block] == 1)) for block in self.blocks]
 
     def remove_partial_files(self) -> int:
@@ -291,9 +287,9 @@ class SweepStore:
         block_shape = tuple(s.stop - s.start for s in block)
         values = np.asarray(values, dtype=np.float64).reshape(*block_shape, len(MAP_FIELDS))
         for k, name in enumerate(_FIELD_NAMES):
-            self._group[name][block] = values[..., k]
+            self._array(name)[block] = values[..., k]
         # Only now, with every data file of the block in place, the block counts as done.
-        self._group["done"][block] = np.ones(block_shape, dtype=np.uint8)
+        self._array("done")[block] = np.ones(block_shape, dtype=np.uint8)
 
     def block_values(self, index: int, axes: Sequence[GridAxis]) -> tuple[np.ndarray, ...]:
         """The coordinate values of chunk ``index`` along each axis."""

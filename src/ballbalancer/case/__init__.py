@@ -1,0 +1,60 @@
+"""Cases: the parameter registry, the validated case sections, TOML files and units.
+
+:data:`PARAMETERS` holds one entry per parameter (:class:`Parameter`); everything that
+needs to know about a parameter — validation, ``--set``, sweeps, continuation, symbols,
+result attributes, ``ballbalancer check`` — asks it.
+"""
+
+from ._case import Case as Case
+from ._case import apply_overrides as apply_overrides
+from ._case import flatten as flatten
+from ._case import load_case as load_case
+from ._case import parse_override_value as parse_override_value
+from ._case import reference_case as reference_case
+from ._case import reference_path as reference_path
+from ._errors import CaseError as CaseError
+from ._registry import PARAMETER_NAMES as PARAMETER_NAMES
+from ._registry import Bounds as Bounds
+from ._registry import Parameter as Parameter
+from ._sections import FRAME_EXPLANATION as FRAME_EXPLANATION
+from ._sections import FRAMES as FRAMES
+from ._sections import PARAMETERS as PARAMETERS
+from ._sections import SECTIONS as SECTIONS
+from ._sections import Balancer as Balancer
+from ._sections import Operation as Operation
+from ._sections import Rotor as Rotor
+from ._sections import Support as Support
+from ._sections import TorsionalDampingFrame as TorsionalDampingFrame
+from ._sections import check_frame as check_frame
+from ._sections import parameter as parameter
+from ._units import DIMENSIONS as DIMENSIONS
+from ._units import to_si as to_si
+from ._units import ureg as ureg
+
+__all__ = [
+    "DIMENSIONS",
+    "FRAMES",
+    "FRAME_EXPLANATION",
+    "PARAMETERS",
+    "PARAMETER_NAMES",
+    "SECTIONS",
+    "Balancer",
+    "Bounds",
+    "Case",
+    "CaseError",
+    "Operation",
+    "Parameter",
+    "Rotor",
+    "Support",
+    "TorsionalDampingFrame",
+    "apply_overrides",
+    "check_frame",
+    "flatten",
+    "load_case",
+    "parameter",
+    "parse_override_value",
+    "reference_case",
+    "reference_path",
+    "to_si",
+    "ureg",
+]

@@ -1,0 +1,313 @@
+"""The parameter registry: one entry per case parameter, the single source of every fact
+about it.
+
+Each :class:`Parameter` names its TOML key (``"section.name"``), the model symbol, the
+kind of value (a physical quantity, a whole count or a choice of words), the dimension and
+SI unit, the allowed range, whether it can be swept or continued, a default where one is
+allowed (geometric offsets whose zero is the paper's placement — never a physical
+constant), and a description.  Entries are declared as the fields of the section
+dataclasses (:mod:`._sections`, with :func:`quantity`, :func:`count` and :func:`choice`);
+validation, ``--set``, sweep grids, continuation parameters, the symbol lookup, the result
+attributes, ``ballbalancer check`` and the README's parameter table all read them from
+:data:`PARAMETERS`.
+
+:data:`PARAMETER_NAMES` fixes the order of the symbols in the parameter vector that the
+compiled kernels take (an ABI); it holds each registry symbol exactly once.  The registry
+itself, :data:`PARAMETERS`, is built in :mod:`._sections` from the section dataclasses.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Literal
+
+from ._errors import CaseError
+from ._units import DIMENSIONS, allowed_text, to_si
+
+__all__ = [
+    "PARAMETER_NAMES",
+    "Bounds",
+    "Parameter",
+    "ParameterKind",
+    "Registry",
+    "choice",
+    "count",
+    "quantity",
+    "section_parameters",
+]
+
+ParameterKind = Literal["quantity", "count", "choice"]
+
+#: Order of the model's parameters in the vector the compiled kernels take (an ABI: the
+#: kernels index it; ``ballbalancer derive --format json`` lists it).
+PARAMETER_NAMES: tuple[str, ...] = (
+    "m",
+    "eps",
+    "psi",
+    "m_b",
+    "R",
+    "k",
+    "c",
+    "k_T",
+    "c_T",
+    "c_b",
+    "J_T",
+    "J_p",
+    "theta",
+    "omega",
+    "e_z",
+    "e_x",
+    "e_y",
+)
+
+_METADATA = "ballbalancer_parameter"
+
+
+class _Required:
+    """The default of a key that must be given."""
+
+    def __repr__(self) -> str:
+        return "<required>"
+
+
+REQUIRED: Any = _Required()
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Allowed range of a value in SI: ``low``/``high`` (None: unbounded), each open or closed.
+
+    ``display`` optionally gives the bounds as shown to users (``"-90 deg"``, ``"90 deg"``)
+    when the SI unit is not the one people think in.
+    """
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    display: tuple[str, str] | None = None
+
+    def contains(self, value: float) -> bool:
+        if self.low is not None and not (value > self.low if self.low_open else value >= self.low):
+            return False
+        return self.high is None or (value < self.high if self.high_open else value <= self.high)
+
+    def describe(self, unit: str) -> str:
+        """``"must be > 0 kg"``, ``"must be strictly between -90 deg and 90 deg"``, …"""
+        if self.low is not None and self.high is not None:
+            low, high = self.display or (f"{self.low:g} {unit}", f"{self.high:g} {unit}")
+            how = "strictly between" if self.low_open and self.high_open else "between"
+            return f"must be {how} {low} and {high}"
+        if self.low is not None:
+            return f"must be {'>' if self.low_open else '>='} {self.low:g} {unit}".rstrip()
+        if self.high is not None:
+            return f"must be {'<' if self.high_open else '<='} {self.high:g} {unit}".rstrip()
+        return "any finite value"
+
+
+POSITIVE = Bounds(low=0.0, low_open=True)
+NON_NEGATIVE = Bounds(low=0.0)
+ANY = Bounds()
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One case parameter.  ``key`` is ``"section.name"``, filled in by the section.
+
+    Attributes
+    ----------
+    kind
+        ``"quantity"`` (a physical value, converted to an SI float), ``"count"`` (a whole
+        number) or ``"choice"`` (one of ``choices``).
+    symbol
+        The model symbol (one of :data:`PARAMETER_NAMES`), None for keys that select the
+        model rather than enter it (``balancer.balls``, the damping frame).
+    dimension
+        A key of :data:`~._units.DIMENSIONS` for quantities.
+    bounds
+        The allowed range (SI) of quantities and counts.
+    choices
+        The allowed words of a choice.
+    default
+        The value when the key is left out; :data:`REQUIRED` for keys that must be given.
+    sweepable, continuable
+        Whether ``ballbalancer sweep`` can grid it and ``ballbalancer continue`` follow
+        branches in it (continuation needs a continuous model parameter).
+    description
+        What it is, in one line.
+    """
+
+    kind: ParameterKind
+    description: str
+    symbol: str | None = None
+    dimension: str | None = None
+    bounds: Bounds = ANY
+    choices: tuple[str, ...] = ()
+    default: Any = REQUIRED
+    sweepable: bool = False
+    continuable: bool = False
+    key: str = ""
+
+    @property
+    def section(self) -> str:
+        return self.key.partition(".")[0]
+
+    @property
+    def name(self) -> str:
+        return self.key.partition(".")[2]
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    @property
+    def unit(self) -> str:
+        """The SI unit as shown to users (``"N m s/rad"``); ``""`` for counts and choices."""
+        return DIMENSIONS[self.dimension].label if self.dimension else ""
+
+    @property
+    def index(self) -> int | None:
+        """Position of the symbol in the kernels' parameter vector (None: not a symbol)."""
+        return PARAMETER_NAMES.index(self.symbol) if self.symbol else None
+
+    def allowed(self) -> str:
+        """What the key accepts, for messages (``"must be a length (e.g. …)"``)."""
+        if self.kind == "quantity":
+            return allowed_text(self.dimension or "")
+        if self.kind == "count":
+            return self.bounds.describe("").replace("must be", "must be a whole number")
+        return "must be " + " or ".join(repr(c) for c in self.choices)
+
+    def to_si(self, value: object) -> float:
+        """A user's value of this quantity (number or string with units) as an SI float."""
+        if self.kind != "quantity":
+            raise ValueError(f"{self.key} is a {self.kind}, not a quantity")
+        return to_si(value, dimension=self.dimension or "", section=self.section, key=self.name)
+
+    def check_bounds(self, value: float, raw: object) -> None:
+        """Raise :class:`CaseError` (showing the value as given) if ``value`` is out of range."""
+        if not self.bounds.contains(value):
+            raise CaseError(self.section, self.name, raw, self.bounds.describe(self.unit))
+
+
+def quantity(
+    symbol: str,
+    dimension: str,
+    description: str,
+    *,
+    bounds: Bounds = ANY,
+    default: float | Any = REQUIRED,
+) -> Any:
+    """A physical parameter field (sweepable and continuable)."""
+    entry = Parameter(
+        "quantity",
+        description,
+        symbol=symbol,
+        dimension=dimension,
+        bounds=bounds,
+        default=default,
+        sweepable=True,
+        continuable=True,
+    )
+    return _field(entry)
+
+
+def count(description: str, *, bounds: Bounds) -> Any:
+    """A whole-number parameter field (sweepable, not continuable)."""
+    return _field(Parameter("count", description, bounds=bounds, sweepable=True))
+
+
+def choice(description: str, choices: tuple[str, ...]) -> Any:
+    """A field that takes one of ``choices`` (neither swept nor continued)."""
+    return _field(Parameter("choice", description, choices=choices))
+
+
+def _field(entry: Parameter) -> Any:
+    if entry.default is REQUIRED:
+        return field(metadata={_METADATA: entry})
+    return field(default=entry.default, metadata={_METADATA: entry})
+
+
+def section_parameters(section: str, cls: type) -> tuple[Parameter, ...]:
+    """The registry entries of a section dataclass's fields, with their keys."""
+    return tuple(replace(f.metadata[_METADATA], key=f"{section}.{f.name}") for f in fields(cls))
+
+
+class Registry(Mapping[str, Parameter]):
+    """Every parameter by key (``"section.name"``), in file order."""
+
+    def __init__(self, entries: tuple[Parameter, ...]) -> None:
+        self._entries = {e.key: e for e in entries}
+        symbols = [e.symbol for e in entries if e.symbol]
+        if sorted(symbols) != sorted(PARAMETER_NAMES):
+            raise RuntimeError(f"registry symbols {symbols} != PARAMETER_NAMES")
+        self._by_symbol = {e.symbol: e for e in entries if e.symbol}
+
+    def __getitem__(self, key: str) -> Parameter:
+        return self._entries[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def by_symbol(self, symbol: str) -> Parameter:
+        """The entry of a model symbol (``"theta"`` → ``balancer.tilt``)."""
+        return self._by_symbol[symbol]
+
+    def keys_where(self, attribute: str) -> tuple[str, ...]:
+        """Keys whose entry has ``attribute`` true (``"sweepable"``, ``"continuable"``)."""
+        return tuple(k for k, e in self._entries.items() if getattr(e, attribute))
+
+    def lookup(self, key: str, *, need: str | None = None) -> Parameter:
+        """The entry of ``key``; with ``need`` (``"sweepable"`` or ``"continuable"``) the
+        entry must allow that.
+
+        Raises
+        ------
+        ValueError
+            Naming the key and listing the keys that are allowed (with a suggestion for a
+            misspelt one).
+        """
+        entry = self._entries.get(key)
+        if entry is not None and (need is None or getattr(entry, need)):
+            return entry
+        valid = self.keys_where(need) if need else tuple(self._entries)
+        listed = ", ".join(valid)
+        if need == "continuable":
+            raise ValueError(f"parameter {key!r}: not a continuous case parameter; one of {listed}")
+        if entry is not None:
+            raise ValueError(
+                f"key {key!r} is not a number and cannot be swept; sweepable keys are {listed}"
+            )
+        match = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.6)
+        hint = f" (did you mean {match[0]!r}?)" if match else ""
+        kind = "sweepable keys" if need == "sweepable" else "keys"
+        raise ValueError(f"unknown key {key!r}{hint}; {kind} are {listed}")
+
+    def markdown_table(self) -> str:
+        """The parameter table of the README (generated, so it cannot drift)."""
+        rows = [
+            "| key | symbol | unit | allowed | swept / continued | description |",
+            "|---|---|---|---|---|---|",
+        ]
+        for entry in self._entries.values():
+            allowed = (
+                entry.allowed()
+                if entry.kind != "quantity"
+                else (entry.bounds.describe(entry.unit).removeprefix("must be "))
+            )
+            if not entry.required:
+                allowed += f"; default {entry.default!r}"
+            uses = "/".join(
+                w for w, on in (("swept", entry.sweepable), ("continued", entry.continuable)) if on
+            )
+            rows.append(
+                f"| `{entry.key}` | {entry.symbol or ''} | {entry.unit} | "
+                f"{allowed.removeprefix('must be ')} | {uses or '—'} | "
+                f"{entry.description} |"
+            )
+        return "\n".join(rows)

@@ -1,0 +1,207 @@
+"""Unit handling: one pint registry and conversion of user values to SI floats."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from numbers import Real
+
+import pint
+
+from .._cache import writable_cache_dir
+from ._errors import CaseError
+
+__all__ = ["DIMENSIONS", "Dimension", "to_si", "ureg"]
+
+
+def _registry() -> pint.UnitRegistry:
+    # pint parses its definition files in ~0.15 s; from its cache folder it loads them in
+    # 0.03 s.  The cache is written without a rename, so a process starting while another
+    # writes it can read half a file: then parse afresh (the cache only saves time).
+    try:
+        return pint.UnitRegistry(cache_folder=writable_cache_dir("pint"))
+    except Exception:  # noqa: BLE001 - any failure to read the cache
+        return pint.UnitRegistry()
+
+
+ureg = _registry()
+# pint knows "turn"/"revolution"/"cycle" but not the common abbreviation "rev" ("rev/s").
+ureg.define("@alias turn = rev")
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """A physical dimension a case parameter can have.
+
+    Parameters
+    ----------
+    noun : str
+        Phrase used in messages, with its article (``"a length"``).
+    si_unit : str
+        The SI unit that values are converted to and that bare numbers are taken to be in, as
+        pint spells it.
+    label : str
+        The SI unit as shown to users (``"N m s/rad"``).
+    example : str
+        A typical value with units, shown in error messages.
+    """
+
+    noun: str
+    si_unit: str
+    label: str
+    example: str
+
+
+#: Dimensions of all case parameters, by name (the ``dimension`` argument of :func:`to_si`).
+DIMENSIONS: dict[str, Dimension] = {
+    "mass": Dimension("a mass", "kg", "kg", "5 g"),
+    "length": Dimension("a length", "m", "m", "0.5 mm"),
+    "angle": Dimension("an angle", "rad", "rad", "1 deg"),
+    "inertia": Dimension("a moment of inertia", "kg*m**2", "kg m^2", "2e-3 kg*m^2"),
+    "stiffness": Dimension("a stiffness", "N/m", "N/m", "1e4 N/m"),
+    "damping": Dimension("a damping coefficient", "N*s/m", "N s/m", "20 N*s/m"),
+    "torsional_stiffness": Dimension("a torsional stiffness", "N*m/rad", "N m/rad", "1e3 N*m/rad"),
+    "torsional_damping": Dimension(
+        "a torsional damping coefficient", "N*m*s/rad", "N m s/rad", "1 N*m*s/rad"
+    ),
+    "ball_damping": Dimension(
+        "a ball damping coefficient", "N*m*s/rad", "N m s/rad", "0.01 N*m*s/rad"
+    ),
+    "angular_speed": Dimension("an angular speed", "rad/s", "rad/s", "3000 rpm"),
+    # for command-line values (initial states, ramps), not case parameters
+    "time": Dimension("a time", "s", "s", "10 s"),
+    "speed": Dimension("a speed", "m/s", "m/s", "0.1 m/s"),
+}
+
+_RADIAN = ureg.radian
+_RADIAN_PER_SECOND = ureg.radian / ureg.second
+# Builds the CaseError for the value being converted, given an optional detail.
+_Fail = Callable[[str | None], CaseError]
+
+_AMBIGUOUS_SPEED = (
+    "frequency units such as 'Hz' or '1/s' are ambiguous (rev/s or rad/s?); "
+    "use 'rpm', 'rev/s' or 'rad/s'"
+)
+
+
+def allowed_text(dimension: str) -> str:
+    """Describe what a parameter of ``dimension`` accepts, e.g. for error messages.
+
+    Parameters
+    ----------
+    dimension : str
+        A key of :data:`DIMENSIONS`.
+
+    Returns
+    -------
+    str
+        For example ``"must be a length (e.g. '0.5 mm' or a number in m)"``.
+    """
+    dim = DIMENSIONS[dimension]
+    return f"must be {dim.noun} (e.g. {dim.example!r} or a number in {dim.label})"
+
+
+def to_si(value: object, *, dimension: str, section: str | None, key: str | None) -> float:
+    """Convert a user-supplied parameter value to an SI float.
+
+    Parameters
+    ----------
+    value : int, float, str or pint.Quantity
+        A number (taken to be SI already) or a string with units parsed by pint, such as
+        ``"3000 rpm"``, ``"42.8 mm"`` or ``"0.01 N*m*s/rad"``. A string without units
+        (``"0.5"``) is a number in SI. Booleans are rejected.
+    dimension : str
+        A key of :data:`DIMENSIONS`: ``"mass"``, ``"length"``, ``"angle"``, ``"inertia"``,
+        ``"stiffness"``, ``"damping"``, ``"torsional_stiffness"``, ``"torsional_damping"``,
+        ``"ball_damping"`` or ``"angular_speed"``.
+    section, key : str or None
+        Where the value comes from, for the error message.
+
+    Returns
+    -------
+    float
+        The finite value in the SI unit of ``dimension``.
+
+    Raises
+    ------
+    CaseError
+        For a wrong type, an unparsable string, an unknown unit, a wrong dimension, a frequency
+        unit without an angle for a speed (``"50 Hz"``), or a non-finite value.
+
+    Examples
+    --------
+    >>> round(to_si("3000 rpm", dimension="angular_speed", section="operation", key="speed"), 6)
+    314.159265
+    >>> to_si("42.8 mm", dimension="length", section="balancer", key="track_radius")
+    0.0428
+    """
+    if dimension not in DIMENSIONS:
+        raise ValueError(f"unknown dimension {dimension!r}; expected one of {list(DIMENSIONS)}")
+    allowed = allowed_text(dimension)
+
+    def fail(detail: str | None) -> CaseError:
+        return CaseError(section, key, value, allowed, detail=detail)
+
+    if isinstance(value, bool):
+        # bool is an int subclass; `true` for a length is a mistake, never 1 m.
+        raise fail("a boolean is not a number")
+    if isinstance(value, Real):
+        result = float(value)
+    elif isinstance(value, str | ureg.Quantity):
+        shown = repr(value) if isinstance(value, str) else repr(f"{value:~}")
+        result = _quantity_to_si(_parse(value, fail), shown, dimension, fail)
+    else:
+        raise fail(f"got {type(value).__name__}, expected a number or a string with units")
+    if not math.isfinite(result):
+        raise fail("the value is not finite")
+    return result
+
+
+def _parse(value: str | pint.Quantity, fail: _Fail) -> pint.Quantity:
+    if isinstance(value, ureg.Quantity):
+        return value
+    if not value.strip():
+        raise fail("the string is empty")
+    try:
+        quantity: pint.Quantity = ureg.Quantity(value)
+    except pint.UndefinedUnitError as exc:
+        names = ", ".join(repr(n) for n in exc.unit_names)
+        raise fail(f"unknown unit {names}") from None
+    except Exception as exc:
+        # pint's expression parser raises assorted exception types (AssertionError,
+        # tokenize.TokenError, offset-unit errors); all mean "not a quantity".
+        reason = str(exc).strip()
+        detail = "cannot parse it as a number with units"
+        raise fail(f"{detail} ({reason})" if reason else detail) from None
+    if not isinstance(quantity.magnitude, Real) or isinstance(quantity.magnitude, bool):
+        raise fail("the magnitude is not a real number")
+    return quantity
+
+
+def _quantity_to_si(quantity: pint.Quantity, shown: str, dimension: str, fail: _Fail) -> float:
+    dim = DIMENSIONS[dimension]
+    if not dict(quantity.unit_items()):
+        return float(quantity.magnitude)
+    root_units = ureg.get_root_units(quantity.units)[1]
+    if dimension == "angle":
+        # pint treats radians as dimensionless, so "3 m/mm" or "50 %" would pass as angles;
+        # only genuine angle units (whose root unit is the radian) are accepted.
+        if root_units != _RADIAN:
+            raise fail(_dimension_detail(quantity, shown, "is not in angle units"))
+    elif dimension == "angular_speed":
+        # Hz and rad/s have the same pint dimension (1/[time]); which the user means is a
+        # factor 2 pi apart, so insist on an explicit angle.
+        if root_units != _RADIAN_PER_SECOND:
+            if quantity.dimensionality == ureg.get_dimensionality("1/s"):
+                raise fail(_AMBIGUOUS_SPEED)
+            raise fail(_dimension_detail(quantity, shown))
+    elif quantity.dimensionality != ureg.get_dimensionality(dim.si_unit):
+        raise fail(_dimension_detail(quantity, shown))
+    return float(quantity.to(dim.si_unit).magnitude)
+
+
+def _dimension_detail(quantity: pint.Quantity, shown: str, what: str | None = None) -> str:
+    if what is not None and quantity.dimensionless:
+        return f"{shown} {what}"
+    return f"{shown} has dimension {quantity.dimensionality}"

@@ -1,0 +1,157 @@
+"""What every command shares: the case argument and ``--set``, loading a case or failing
+cleanly, consoles, the first-use notice, and the parameter tables.
+
+Every bad input ends in :func:`fail`: ``error: <message>`` on stderr and exit status
+:data:`EXIT_INVALID`, never a traceback.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ..case import FRAME_EXPLANATION, PARAMETERS, Case, CaseError
+
+__all__ = [
+    "EXIT_INTERRUPTED",
+    "EXIT_INVALID",
+    "CaseArgument",
+    "SetOption",
+    "derived_table",
+    "fail",
+    "first_use",
+    "format_value",
+    "frame_note",
+    "load_case_or_exit",
+    "parameter_table",
+    "parse_set_options",
+    "wide_console",
+]
+
+#: Exit code for an invalid or unreadable case (the same code click uses for usage errors).
+EXIT_INVALID = 2
+#: Exit code after Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
+
+CaseArgument = Annotated[
+    Path, typer.Argument(metavar="CASE", help="TOML case file.", show_default=False)
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="SECTION.KEY=VALUE",
+        help="Override a case parameter, e.g. --set balancer.tilt='2 deg'. Repeatable.",
+        show_default=False,
+    ),
+]
+
+
+def fail(message: str) -> NoReturn:
+    """Print ``error: message`` on stderr and exit with :data:`EXIT_INVALID`."""
+    # Plain echo rather than rich: messages must not be re-wrapped or styled on stderr.
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=EXIT_INVALID)
+
+
+def parse_set_options(items: Sequence[str]) -> dict[str, str]:
+    """Turn ``["section.key=value", ...]`` into ``{"section.key": "value"}`` (later wins)."""
+    overrides: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            fail(f"--set {item!r}: expected SECTION.KEY=VALUE, e.g. --set balancer.tilt='2 deg'")
+        overrides[key.strip()] = value.strip()
+    return overrides
+
+
+def load_case_or_exit(
+    path: Path | str, overrides: Sequence[str] | Mapping[str, str] | None = None
+) -> Case:
+    """Load and validate a case with its ``--set`` overrides (given as ``"section.key=value"``
+    items or an already parsed mapping), or :func:`fail` naming the problem."""
+    if overrides is None:
+        parsed: Mapping[str, str] = {}
+    elif isinstance(overrides, Mapping):
+        parsed = overrides
+    else:
+        parsed = parse_set_options(overrides)
+    try:
+        case = Case.from_toml(path)
+        return case.with_overrides(parsed) if parsed else case
+    except CaseError as exc:
+        fail(str(exc))
+    except FileNotFoundError:
+        fail(f"case file not found: {path}")
+    except OSError as exc:
+        fail(f"cannot read case file {path}: {exc.strerror or exc}")
+
+
+def wide_console() -> Console:
+    """A stdout console; piped output (no terminal width) gets 150 columns, so that rich
+    does not fold wide tables at 80."""
+    console = Console()
+    return console if console.is_terminal else Console(width=150)
+
+
+@contextmanager
+def first_use(case: Case, task: str) -> Iterator[None]:
+    """Around work that may compile on first use: a status line on stderr saying what takes
+    seconds (a spinner on a terminal, one plain line otherwise), nothing when all is ready."""
+    from ..compiled import first_use_notice
+
+    notice = first_use_notice(case.n_balls, case.support.torsional_damping_frame, task)
+    if notice is None:
+        yield
+        return
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        typer.echo(f"note: {notice}", err=True)
+        yield
+        return
+    with console.status(notice):
+        yield
+
+
+def format_value(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    return str(value)
+
+
+def parameter_table(case: Case) -> Table:
+    """Every parameter of ``case`` in SI, with its unit, from the registry."""
+    table = Table(title="Case parameters (SI)")
+    table.add_column("section")
+    table.add_column("key")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    for entry in PARAMETERS.values():
+        value = getattr(getattr(case, entry.section), entry.name)
+        table.add_row(entry.section, entry.name, format_value(value), entry.unit)
+    return table
+
+
+def derived_table(case: Case) -> Table:
+    omega_c = case.critical_speed
+    table = Table(title="Derived")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    table.add_row("total mass M = m + n m_b", format_value(case.total_mass), "kg")
+    table.add_row("critical speed sqrt(k/M)", format_value(omega_c), "rad/s")
+    table.add_row("critical speed sqrt(k/M)", format_value(omega_c * 60.0 / (2.0 * math.pi)), "rpm")
+    table.add_row("speed ratio omega / sqrt(k/M)", format_value(case.operation.speed / omega_c), "")
+    return table
+
+
+def frame_note(case: Case) -> str:
+    """What the case's torsional damping frame means, and the alternative."""
+    return f"{FRAME_EXPLANATION} This case: {case.support.torsional_damping_frame!r}."

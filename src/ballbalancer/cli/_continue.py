@@ -1,0 +1,79 @@
+"""``ballbalancer continue``: every branch of equilibria in one parameter, and its
+bifurcations."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from ..case import CaseError
+from ._common import CaseArgument, SetOption, fail, first_use, load_case_or_exit, wide_console
+from ._values import parse_parameter_value
+
+if TYPE_CHECKING:
+    from ..analysis import BranchSet
+
+__all__ = ["branches_table", "continue_command"]
+
+
+def branches_table(found: BranchSet) -> Table:
+    table = Table(
+        title=f"Branches over {found.parameter} ∈ [{found.start:.6g}, {found.stop:.6g}] "
+        f"(torsional damping frame: {found.case.support.torsional_damping_frame})"
+    )
+    for name in ("branch", "points", "param range", "stable points", "least whirl [µm]", "ends"):
+        table.add_column(escape(name))
+    for k, b in enumerate(found.branches):
+        table.add_row(
+            str(k),
+            str(len(b)),
+            f"{b.parameter.min():.6g} … {b.parameter.max():.6g}",
+            str(sum(s == "stable" for s in b.stability)),
+            f"{b.whirl_radius.min() * 1e6:.4g}",
+            ", ".join(b.end_reasons),
+        )
+    return table
+
+
+def continue_command(
+    case: CaseArgument,
+    param: Annotated[str, typer.Option("--param", help="Case parameter, e.g. operation.speed.")],
+    start: Annotated[str, typer.Option("--from", help="Start value (SI or with units).")],
+    stop: Annotated[str, typer.Option("--to", help="End value (SI or with units).")],
+    overrides: SetOption = None,
+    points: Annotated[int, typer.Option("--points", help="Points per branch, about.")] = 400,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Write branches as NetCDF.")] = None,
+) -> None:
+    """Follow every branch of equilibria in one parameter; folds, Hopf and branch points."""
+    from ..analysis import ContinuationOptions, continuation
+
+    loaded = load_case_or_exit(case, overrides)
+    try:
+        low = parse_parameter_value(param, start)
+        high = parse_parameter_value(param, stop)
+        with first_use(loaded, "continue"):
+            found = continuation(
+                loaded, param, low, high, options=ContinuationOptions(points=points)
+            )
+    except (CaseError, ValueError) as exc:
+        fail(str(exc))
+    if out is not None:
+        found.to_xarray().to_netcdf(out, engine="scipy")
+    if as_json:
+        typer.echo(json.dumps(found.to_dict()))
+    else:
+        console = wide_console()
+        console.print(branches_table(found))
+        for b in found.bifurcations:
+            console.print(
+                f"{b.type:>12} at {found.parameter} = {b.parameter:.10g} (branch {b.branch})"
+            )
+        console.print(f"status: {found.status.name} — {found.message} ({found.wall_time:.2f} s)")
+    if not found.status.success:
+        raise typer.Exit(code=1)

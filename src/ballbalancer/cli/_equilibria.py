@@ -1,0 +1,85 @@
+"""``ballbalancer equilibria``: every steady state of a case and its stability."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from ._common import CaseArgument, SetOption, first_use, load_case_or_exit, wide_console
+
+if TYPE_CHECKING:
+    from ..analysis import EquilibriumSet
+
+__all__ = ["equilibria", "equilibria_table"]
+
+_COLUMNS = (
+    ("#", "right"),
+    ("stability", "left"),
+    ("max Re λ [1/s]", "right"),
+    ("whirl [µm]", "right"),
+    ("tilt [mrad]", "right"),
+    ("β [deg]", "left"),
+    ("max |d_i| [m]", "right"),
+    ("residual", "right"),
+    ("flags", "left"),
+    ("starts", "right"),
+)
+_COLOURS = {"stable": "green", "unstable": "red", "marginal": "yellow"}
+
+
+def equilibria_table(found: EquilibriumSet) -> Table:
+    """One row per equilibrium: stability, whirl, tilt, ball angles, d_i, residual, flags."""
+    case = found.case
+    table = Table(
+        title=f"Equilibria (n = {case.n_balls}, ω = {case.operation.speed:.6g} rad/s = "
+        f"{case.operation.speed / case.critical_speed:.3g} ω_c, torsional damping frame: "
+        f"{case.support.torsional_damping_frame})"
+    )
+    for name, justify in _COLUMNS:
+        table.add_column(escape(name), justify=justify)  # type: ignore[arg-type]
+    for k, e in enumerate(found.equilibria, 1):
+        flags = [f for f, on in (("balanced", e.balanced), ("degenerate", e.degenerate)) if on]
+        if e.family_size > 1:
+            flags.append(f"continuum ({e.family_size} points)")
+        label = e.stability.label
+        table.add_row(
+            str(k),
+            f"[{_COLOURS[label]}]{label}[/]",
+            f"{e.stability.max_real:.4g}",
+            f"{e.whirl_radius * 1e6:.4g}",
+            f"{e.tilt * 1e3:.4g}",
+            ", ".join(f"{math.degrees(b):.2f}" for b in e.beta),
+            f"{max(abs(float(d)) for d in e.d):.1e}",
+            f"{e.residual:.1e}",
+            ", ".join(flags),
+            str(e.basin_starts),
+        )
+    return table
+
+
+def equilibria(
+    case: CaseArgument,
+    overrides: SetOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+) -> None:
+    """Find every equilibrium of a case and its stability."""
+    from ..analysis import find_equilibria
+
+    loaded = load_case_or_exit(case, overrides)
+    with first_use(loaded, "equilibria"):
+        found = find_equilibria(loaded)
+    if as_json:
+        typer.echo(json.dumps(found.to_dict(), indent=1))
+    else:
+        console = wide_console()
+        console.print(equilibria_table(found))
+        console.print(
+            f"status: {found.status.name} — {found.message} ({found.wall_time * 1e3:.1f} ms)"
+        )
+    if not found.status.success:
+        raise typer.Exit(code=1)

@@ -1,0 +1,136 @@
+"""``ballbalancer report`` and ``ballbalancer demo``: the self-contained HTML report, and
+the reference case end to end."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from ..case import Case
+from ._common import (
+    CaseArgument,
+    SetOption,
+    derived_table,
+    first_use,
+    load_case_or_exit,
+    parameter_table,
+    wide_console,
+)
+from ._equilibria import equilibria_table
+
+if TYPE_CHECKING:
+    from ..model import PaperCheck
+
+__all__ = ["demo", "report"]
+
+
+def _paper_table(report: PaperCheck) -> Table:
+    table = Table(title=f"The paper's equations, proved exactly (n = {report.n_balls})")
+    table.add_column("check")
+    table.add_column("statement")
+    table.add_column("result")
+    for c in report.checks:
+        if c.passed:
+            verdict = "[green]holds[/]" if c.expected else "[yellow]misprint confirmed[/]"
+        else:
+            verdict = "[red]FAILED[/]"
+        table.add_row(escape(c.name), escape(c.statement), verdict)
+    return table
+
+
+def _write_report(case: Case, path: Path) -> None:
+    from ..report import REPORT_STEPS, build_report
+
+    with Progress(
+        TextColumn("report: {task.description}"),
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+    ) as bar:
+        task = bar.add_task("starting", total=len(REPORT_STEPS))
+
+        def advance(step: str) -> None:
+            bar.update(task, description=step, completed=REPORT_STEPS.index(step))
+
+        build_report(case, path, progress=advance)
+        bar.update(task, description="done", completed=len(REPORT_STEPS))
+
+
+def report(
+    case: CaseArgument,
+    output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
+    overrides: SetOption = None,
+) -> None:
+    """Write one self-contained HTML report (works offline): case, equations, errata,
+    equilibria, response curve, bifurcation diagram, run-up, 3D view."""
+    loaded = load_case_or_exit(case, overrides)
+    _write_report(loaded, output)
+    Console().print(f"wrote {output}")
+
+
+def demo(
+    out: Annotated[
+        Path, typer.Option("--out", help="Directory for report.html, equations and equilibria.")
+    ] = Path("ballbalancer-demo"),
+) -> None:
+    """Run the built-in reference case end to end: the paper checked, every equilibrium, the
+    residual vibration with and without the balancer, and the HTML report."""
+    from ..analysis import find_equilibria, whirl_without_balancer
+    from ..case import reference_case
+    from ..model import derive, model_to_json, model_to_latex, verify_paper
+
+    case = reference_case()
+    console = Console()
+    console.rule("ballbalancer demo: the reference case")
+    console.print(parameter_table(case))
+    console.print(derived_table(case))
+    frame = case.support.torsional_damping_frame
+    start = time.perf_counter()
+    model = derive(case.n_balls, torsional_damping_frame=frame)
+    newton = derive(case.n_balls, route="newton-euler", torsional_damping_frame=frame)
+    seconds = time.perf_counter() - start
+    console.print(
+        f"Derived both routes for n = {case.n_balls} in {seconds:.2f} s "
+        f"(torsional damping frame: {frame}): coordinates "
+        f"q = ({', '.join(model.symbols.names)}), M(q) {model.mass_matrix.shape[0]}x"
+        f"{model.mass_matrix.shape[1]}, {len(model.equilibrium.equations)} equilibrium "
+        f"equations; Newton-Euler and Euler-Lagrange give the same M and f "
+        f"({newton.route} route checked in the tests at random states)."
+    )
+    report = verify_paper(case.n_balls)
+    console.print(_paper_table(report))
+    verdict = "all hold" if report.passed else "SOME FAILED"
+    console.print(
+        f"{len(report.checks)} exact identities, {verdict}, in {report.seconds:.2f} s. "
+        "Errata: src/ballbalancer/data/errata.md."
+    )
+    with first_use(case, "equilibria"):
+        found = find_equilibria(case)
+    wide = wide_console()
+    wide.print(equilibria_table(found))
+    wide.print(f"status: {found.status.name} — {found.message}")
+    for e in found.stable:
+        without = whirl_without_balancer(case)
+        console.print(
+            f"stable state: whirl {e.whirl_radius * 1e6:.3g} µm with the balancer vs "
+            f"{without * 1e6:.3g} µm without (rigid rotor, same supports): "
+            f"{e.whirl_radius / without:.2e} of it; tilt {e.tilt * 1e3:.3g} mrad; balls at "
+            + ", ".join(f"{math.degrees(b):.2f}°" for b in e.beta)
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "equilibria.json").write_text(json.dumps(found.to_dict(), indent=1))
+    (out / "equations.json").write_text(json.dumps(model_to_json(model), indent=1))
+    (out / "equations.tex").write_text(model_to_latex(model) + "\n")
+    _write_report(case, out / "report.html")
+    console.print(f"wrote report.html, equations.json, equations.tex and equilibria.json to {out}")
+    if not report.passed:
+        raise typer.Exit(code=1)

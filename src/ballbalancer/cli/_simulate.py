@@ -1,0 +1,109 @@
+"""``ballbalancer simulate``: a transient or run-up of the full equations of motion."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from ..case import CaseError
+from ._common import CaseArgument, SetOption, fail, first_use, load_case_or_exit, wide_console
+from ._values import parse_initial, parse_ramp
+
+if TYPE_CHECKING:
+    from ..transient import Trajectory
+
+__all__ = ["simulate", "trajectory_table"]
+
+
+def trajectory_table(run: Trajectory) -> Table:
+    case = run.case
+    table = Table(
+        title=f"Transient (n = {case.n_balls}, {run.profile.describe()}, torsional damping "
+        f"frame: {case.support.torsional_damping_frame})"
+    )
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    final = run.final_state
+    n = case.n_balls
+    rows = [
+        ("status", f"{run.status.name}: {run.message}"),
+        ("t_end reached [s]", f"{run.t_final:.6g}"),
+        ("settle time [s]", "—" if math.isnan(run.settle_time) else f"{run.settle_time:.6g}"),
+        ("final whirl radius [µm]", f"{math.hypot(final[0], final[1]) * 1e6:.4g}"),
+        ("final z_c [m]", f"{final[2]:.3e}"),
+        ("final γ1, γ2 [mrad]", f"{final[3] * 1e3:.4g}, {final[4] * 1e3:.4g}"),
+        ("final β [deg]", ", ".join(f"{math.degrees(b) % 360:.3f}" for b in final[5 : 5 + n])),
+        ("final max |rate|", f"{np.abs(final[5 + n :]).max():.2e}"),
+        ("final drive torque [N m]", f"{run.drive_torque[-1]:.4g}"),
+        (
+            "method, steps (rejected), rhs evaluations",
+            f"{run.method}, {run.n_steps} ({run.n_rejected}), {run.nfev}",
+        ),
+        ("wall time [s]", f"{run.wall_time:.3f}"),
+    ]
+    for name, value in rows:
+        table.add_row(escape(name), escape(value))
+    return table
+
+
+def simulate(
+    case: CaseArgument,
+    t_end: Annotated[float, typer.Option("--t-end", help="Final time, s.")],
+    overrides: SetOption = None,
+    initial: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--initial",
+            metavar="NAME=VALUE",
+            help="Initial value, e.g. beta=0.52,1.31 or x_c='0.1 mm' (SI/rad unless "
+            "a unit is given). Repeatable.",
+        ),
+    ] = None,
+    ramp: Annotated[
+        str | None,
+        typer.Option(
+            "--ramp",
+            metavar="FROM:TO:DURATION",
+            help="Linear speed ramp from t = 0, e.g. '500 rpm:3000 rpm:10'.",
+        ),
+    ] = None,
+    rtol: Annotated[float, typer.Option("--rtol", help="Relative tolerance.")] = 1e-8,
+    method: Annotated[str, typer.Option("--method", help="auto, dop853 or radau.")] = "auto",
+    samples: Annotated[int, typer.Option("--samples", help="Output samples.")] = 1001,
+    stop_on_settle: Annotated[bool, typer.Option("--stop-on-settle")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+) -> None:
+    """Integrate the full nonlinear equations of motion (transient or run-up)."""
+    from ..transient import IntegratorOptions
+    from ..transient import simulate as run_simulation
+
+    loaded = load_case_or_exit(case, overrides)
+    try:
+        values = parse_initial(initial or [])
+        profile = parse_ramp(ramp) if ramp else None
+        options = IntegratorOptions(method=method, rtol=rtol, stop_on_settle=stop_on_settle)
+        with first_use(loaded, "simulate"):
+            run = run_simulation(
+                loaded, t_end, initial=values, profile=profile, samples=samples, options=options
+            )
+    except (CaseError, ValueError) as exc:
+        fail(str(exc))
+    if out is not None:
+        run.save(out)
+    if as_json:
+        typer.echo(json.dumps(run.to_dict(), indent=1))
+    else:
+        wide_console().print(trajectory_table(run))
+        if out is not None:
+            Console().print(f"wrote {out}")
+    if not run.status.success:
+        raise typer.Exit(code=1)

@@ -1,0 +1,120 @@
+"""``ballbalancer sweep``: a resumable parameter sweep into a Zarr store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from .._status import RESULTS
+from ._common import EXIT_INTERRUPTED, CaseArgument, SetOption, fail, load_case_or_exit
+
+__all__ = ["sweep"]
+
+
+def sweep(
+    case: CaseArgument,
+    grid: Annotated[
+        list[str],
+        typer.Option(
+            "--grid",
+            metavar="KEY=SPEC",
+            help="A grid axis: KEY=START:STOP:COUNT (both ends included, units allowed per "
+            "bound, e.g. operation.speed='500 rpm:3000 rpm:100') or KEY=V1,V2,... "
+            "(e.g. balancer.balls=2,3,4). Repeat for more axes; the grid is their product.",
+            show_default=False,
+        ),
+    ],
+    out: Annotated[
+        Path,
+        typer.Option("--out", metavar="PATH.zarr", help="Zarr store to write.", show_default=False),
+    ],
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume", help="Continue the store at --out: compute only the chunks not done."
+        ),
+    ] = False,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers",
+            help="Processes of the local Dask cluster (default: all cores); 0 runs serially "
+            "in this process.",
+            show_default=False,
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            metavar="ADDRESS",
+            help="Use the running Dask cluster at ADDRESS (e.g. tcp://host:8786) instead of "
+            "starting one; its workers need ballbalancer installed.",
+            show_default=False,
+        ),
+    ] = None,
+    chunk_points: Annotated[
+        int | None,
+        typer.Option(
+            "--chunk-points",
+            metavar="K",
+            help="Most grid points per chunk (the unit of work, storage and resume); "
+            "default 256 for a new store, the store's own when resuming.",
+            show_default=False,
+        ),
+    ] = None,
+    overrides: SetOption = None,
+    progress: Annotated[
+        bool, typer.Option("--progress/--no-progress", help="Show a progress bar on stderr.")
+    ] = True,
+) -> None:
+    """Map the equilibria and their stability over a grid of parameters (Zarr, resumable)."""
+    # Imported here: the sweep stack (xarray, zarr, dask) should not slow down the other
+    # commands' start.
+    from ..sweep import parse_grid, run_sweep
+
+    loaded = load_case_or_exit(case, overrides)
+    if not grid:
+        fail("give at least one --grid KEY=SPEC, e.g. --grid operation.speed=50:500:100")
+    try:
+        axes = [parse_grid(spec, loaded) for spec in grid]
+    except ValueError as exc:
+        fail(str(exc))
+    try:
+        result = run_sweep(
+            loaded,
+            axes,
+            out,
+            resume=resume,
+            workers=workers,
+            scheduler=scheduler,
+            chunk_points=chunk_points,
+            progress=progress,
+        )
+    except (ValueError, FileExistsError, FileNotFoundError, ConnectionError) as exc:
+        fail(str(exc))
+    console = Console()
+    shape = " × ".join(f"{len(a)} {a.key}" for a in axes)
+    rate = result.n_computed / result.wall_time if result.wall_time > 0 else float("nan")
+    console.print(
+        f"sweep: {result.n_points} points ({shape}); computed {result.n_computed}, "
+        f"skipped {result.n_skipped} (already done); {result.wall_time:.2f} s "
+        f"({rate:.0f} points/s)",
+        highlight=False,
+        soft_wrap=True,
+    )
+    console.print(
+        f"status: {result.status.name} — {result.message}", highlight=False, soft_wrap=True
+    )
+    console.print(f"store: {result.path}", highlight=False, soft_wrap=True)
+    console.print(
+        f"open it with: python -c \"import xarray as xr; print(xr.open_zarr('{result.path}'))\"",
+        highlight=False,
+        soft_wrap=True,
+        markup=False,
+    )
+    if result.status is RESULTS.interrupted:
+        raise typer.Exit(code=EXIT_INTERRUPTED)

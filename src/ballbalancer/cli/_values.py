@@ -1,0 +1,72 @@
+"""Command-line values that are not whole cases: initial states, ramps, parameter values.
+
+Each is a number in SI units or a string with units; a bad one raises ``ValueError`` or
+:class:`~ballbalancer.case.CaseError` naming the option, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .._names import COORDINATE_DIMENSIONS, rate_dimension
+from ..case import parameter, to_si
+
+if TYPE_CHECKING:
+    from ..transient import SpeedProfile
+
+__all__ = ["INITIAL_DIMENSIONS", "parse_initial", "parse_parameter_value", "parse_ramp"]
+
+#: The names ``--initial`` takes (coordinates, ``beta`` one angle per ball, and their rates
+#: with the suffix ``_d``) and the dimension of each.
+INITIAL_DIMENSIONS: dict[str, str] = {
+    **COORDINATE_DIMENSIONS,
+    **{f"{name}_d": rate_dimension(dim) for name, dim in COORDINATE_DIMENSIONS.items()},
+}
+_PER_BALL = ("beta", "beta_d")
+
+
+def parse_initial(items: list[str]) -> dict[str, float | list[float]]:
+    """``["beta=30 deg,75 deg", "x_c=0.1 mm"]`` → ``{"beta": [0.5236, 1.309], "x_c": 1e-4}``.
+
+    Numbers are SI (angles in rad) unless a unit is given.
+    """
+    values: dict[str, float | list[float]] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or name not in INITIAL_DIMENSIONS:
+            allowed = ", ".join(INITIAL_DIMENSIONS)
+            raise ValueError(f"--initial {item!r}: expected NAME=VALUE with NAME one of {allowed}")
+        dimension = INITIAL_DIMENSIONS[name]
+        converted = [
+            to_si(p.strip(), dimension=dimension, section=None, key=f"--initial {name}")
+            for p in text.split(",")
+        ]
+        if name in _PER_BALL:
+            values[name] = converted
+        elif len(converted) != 1:
+            raise ValueError(f"--initial {item!r}: {name} takes one value")
+        else:
+            values[name] = converted[0]
+    return values
+
+
+def parse_ramp(text: str) -> SpeedProfile:
+    """``"FROM:TO:DURATION"`` (e.g. ``"500 rpm:3000 rpm:10 s"``) → a linear ramp from t = 0."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"--ramp {text!r}: expected FROM:TO:DURATION, e.g. '50:300:10'")
+    start = to_si(parts[0].strip(), dimension="angular_speed", section=None, key="--ramp FROM")
+    end = to_si(parts[1].strip(), dimension="angular_speed", section=None, key="--ramp TO")
+    duration = to_si(parts[2].strip(), dimension="time", section=None, key="--ramp DURATION")
+    if start <= 0 or end <= 0 or duration <= 0:
+        raise ValueError(f"--ramp {text!r}: speeds and duration must be > 0")
+    from ..transient import SpeedProfile
+
+    return SpeedProfile.ramp(start, end, duration)
+
+
+def parse_parameter_value(key: str, text: str) -> float:
+    """A value of the continuous case parameter ``key`` given on the command line, e.g.
+    ``("operation.speed", "3000 rpm")`` → 314.159…, in SI."""
+    return parameter(key, need="continuable").to_si(text)

@@ -1,0 +1,341 @@
+"""Time integration, compiled: SciPy's DOP853 with a speed profile, a settle event and
+blow-up detection, and the drive torque along a run.
+
+The stepper is SciPy's DOP853 (Dormand–Prince 8(5,3), Hairer's dense output of order 7)
+transcribed step for step: the same tableau (imported from SciPy), the same initial-step
+selection, error norm, step-size control (safety 0.9, factors 0.2…10, exponent −1/8) and
+interpolant — so it takes the same steps and gives the same answer as
+``scipy.integrate.solve_ivp(method="DOP853")`` (tested), while running inside numba with the
+compiled right-hand side (:mod:`._dynamics`).  Added: a piecewise-linear speed profile ω(t)
+(ω̇ enters the Euler terms; profile breakpoints are step boundaries), a settle event,
+blow-up detection.  Outcomes are :class:`~ballbalancer._status.IntegratorStatus`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dop853
+
+from .._status import IntegratorStatus
+from ..case import PARAMETERS
+from ._dynamics import accelerations, new_workspace, rhs
+from ._integration import Integration
+from ._jit import jit
+from ._kernels import drive_torque
+
+__all__ = ["integrate", "speed_at", "torque_samples"]
+
+
+_N_STAGES = _dop853.N_STAGES
+_A = np.ascontiguousarray(_dop853.A)
+_B = np.ascontiguousarray(_dop853.B)
+_C = np.ascontiguousarray(_dop853.C)
+_E3 = np.ascontiguousarray(_dop853.E3)
+_E5 = np.ascontiguousarray(_dop853.E5)
+_D = np.ascontiguousarray(_dop853.D)
+_N_EXTENDED = _dop853.N_STAGES_EXTENDED
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
+_OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
+
+
+@jit
+def speed_at(t, profile):
+    """ω(t) and ω̇(t) of a piecewise-linear :class:`SpeedTable`, constant beyond its ends
+    (the same arithmetic as :meth:`ballbalancer.transient.SpeedProfile.speed_and_rate`)."""
+    times, speeds = profile
+    count = times.shape[0]
+    if count == 1 or t <= times[0]:
+        return speeds[0], 0.0
+    if t >= times[count - 1]:
+        return speeds[count - 1], 0.0
+    k = 0  # the segment times[k] <= t < times[k + 1]
+    while times[k + 1] <= t:
+        k += 1
+    slope = (speeds[k + 1] - speeds[k]) / (times[k + 1] - times[k])
+    return speeds[k] + slope * (t - times[k]), slope
+
+
+# Not inlined into its five call sites: that took numba 8 s to compile, for no speed gain.
+@jit
+def _fun(kernels, t, y, local, profile, out, scratch):
+    """dy/dt at t with ω(t) set in ``local`` (the parameters)."""
+    if profile.times.shape[0] == 1:  # constant speed: ω is the profile's, ω̇ = 0
+        local[_OMEGA] = profile.speeds[0]
+        return rhs(kernels, y, local, 0.0, out, scratch)
+    omega, omega_d = speed_at(t, profile)
+    local[_OMEGA] = omega
+    return rhs(kernels, y, local, omega_d, out, scratch)
+
+
+@jit(inline=True)
+def _combine(stages, weights, count, h, y, out):
+    """out = y + h Σ_j weights[j] stages[j], j < count (rows contiguous; zero weights skipped:
+    the DOP853 tableau is sparse)."""
+    size = y.shape[0]
+    for i in range(size):
+        out[i] = 0.0
+    for j in range(count):
+        weight = weights[j]
+        if weight != 0.0:
+            for i in range(size):
+                out[i] += weight * stages[j, i]
+    for i in range(size):
+        out[i] = y[i] + h * out[i]
+
+
+@jit(inline=True)
+def _rms(x, scale):
+    total = 0.0
+    for i in range(x.shape[0]):
+        total += (x[i] / scale[i]) ** 2
+    return np.sqrt(total / x.shape[0])
+
+
+@jit
+def _dense_coefficients(
+    kernels, t_old, h, y_old, y_new, f_new, stages, local, profile, dense, scratch, work
+):
+    """Hairer's DOP853 interpolant for the step (t_old, t_old + h): rows of ``dense``."""
+    for s in range(_N_STAGES + 1, _N_EXTENDED):
+        _combine(stages, _A[s], s, h, y_old, work)
+        _fun(kernels, t_old + _C[s] * h, work, local, profile, stages[s], scratch)
+    for i in range(y_old.shape[0]):
+        delta = y_new[i] - y_old[i]
+        dense[0, i] = delta
+        dense[1, i] = h * stages[0, i] - delta
+        dense[2, i] = 2.0 * delta - h * (f_new[i] + stages[0, i])
+        for r in range(_D.shape[0]):
+            total = 0.0
+            for j in range(_N_EXTENDED):
+                total += _D[r, j] * stages[j, i]
+            dense[3 + r, i] = h * total
+
+
+@jit(inline=True)
+def _interpolate(t, t_old, h, y_old, dense, out):
+    x = (t - t_old) / h
+    rows = dense.shape[0]
+    for i in range(y_old.shape[0]):
+        value = 0.0
+        for k in range(rows):
+            value += dense[rows - 1 - k, i]
+            value *= x if k % 2 == 0 else 1.0 - x
+        out[i] = value + y_old[i]
+
+
+@jit(inline=True)
+def _settled(y, rate_tol):
+    size = y.shape[0] // 2
+    for i in range(size):
+        if abs(y[size + i]) > rate_tol[size + i]:
+            return False
+    return True
+
+
+@jit(inline=True)
+def _segment_end(profile, t, t_end):
+    """The next profile breakpoint after t, or t_end: steps end there (ω̇ jumps)."""
+    for k in range(profile.times.shape[0]):
+        if profile.times[k] > t:
+            return min(t_end, profile.times[k])
+    return t_end
+
+
+@jit(inline=True)
+def _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
+    """DOP853's combined 5th/3rd-order error estimate of the step just taken."""
+    size = y.shape[0]
+    for i in range(size):
+        err5[i] = 0.0
+        err3[i] = 0.0
+    for j in range(_N_STAGES + 1):
+        for i in range(size):
+            err5[i] += stages[j, i] * _E5[j]
+            err3[i] += stages[j, i] * _E3[j]
+    norm5 = 0.0
+    norm3 = 0.0
+    for i in range(size):
+        scale[i] = steps.atol[i] + max(abs(y[i]), abs(y_new[i])) * steps.rtol
+        norm5 += (err5[i] / scale[i]) ** 2
+        norm3 += (err3[i] / scale[i]) ** 2
+    if norm5 == 0.0 and norm3 == 0.0:
+        return 0.0
+    return h_abs * norm5 / np.sqrt((norm5 + 0.01 * norm3) * size)
+
+
+@jit
+def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, step_times):
+    """Integrate dy/dt = rhs from (t0, y) to t_end; samples at ``t_eval`` into ``out_y``.
+
+    ``y`` holds the initial state and is updated in place: on return it is the state at
+    the returned time (also after a failure, for a continuation by another method).  The
+    settle event (:class:`SettleControl`): every rate below its tolerance, continuously
+    for ``settle.hold`` seconds; the settle time is when that began.  The first
+    ``len(step_times)`` step end times are recorded.  Returns an :class:`Integration`.
+
+    One long function on purpose: numba compiles each function a caller reaches with all
+    of its callees again, so the step loop keeps the right-hand side (:func:`_fun`, the
+    largest) two calls deep; the first run then compiles in a few seconds instead of ten.
+    """
+    size = y.shape[0]
+    local = p.copy()  # p with ω(t) in place
+    scratch = new_workspace(size // 2)
+    stages = np.empty((_N_EXTENDED, size))
+    dense = np.empty((3 + _D.shape[0], size))
+    work = np.empty(size)
+    y_new = np.empty(size)
+    f = np.empty(size)
+    f_new = np.empty(size)
+    scale = np.empty(size)
+    err5 = np.empty(size)
+    err3 = np.empty(size)
+    sample = 0
+    n_samples = t_eval.shape[0]
+    nfev = 0
+    accepted = 0
+    rejected = 0
+    settle_time = -1.0
+    settled_since = -1.0
+    t = t0
+    if not _fun(kernels, t, y, local, profile, f, scratch):
+        status = IntegratorStatus.SINGULAR_MASS_MATRIX
+        return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+    nfev += 1
+    while sample < n_samples and t_eval[sample] <= t0:
+        for i in range(size):
+            out_y[sample, i] = y[i]
+        sample += 1
+    segment_end = _segment_end(profile, t, t_end)
+    if steps.first_step > 0.0:
+        h_abs = steps.first_step
+    else:  # select_initial_step of SciPy (Hairer et al., Sec. II.4)
+        for i in range(size):
+            scale[i] = steps.atol[i] + abs(y[i]) * steps.rtol
+        d0 = _rms(y, scale)
+        d1 = _rms(f, scale)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, abs(segment_end - t))
+        for i in range(size):
+            work[i] = y[i] + h0 * f[i]
+        _fun(kernels, t + h0, work, local, profile, f_new, scratch)
+        nfev += 1
+        for i in range(size):
+            err5[i] = f_new[i] - f[i]
+        d2 = _rms(err5, scale) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h_abs = min(100.0 * h0, h1, abs(segment_end - t), steps.max_step)
+    while t < t_end:
+        if accepted >= steps.max_steps:
+            status = IntegratorStatus.MAX_STEPS
+            return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+        min_step = 10.0 * abs(math.nextafter(t, math.inf) - t)
+        h_abs = min(max(h_abs, min_step), steps.max_step)
+        step_rejected = False
+        while True:  # one accepted step, with step-size control
+            if h_abs < min_step:
+                status = IntegratorStatus.STEP_TOO_SMALL
+                return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+            t_new = t + h_abs
+            if t_new > segment_end:
+                t_new = segment_end
+            h = t_new - t
+            h_abs = abs(h)
+            for i in range(size):
+                stages[0, i] = f[i]
+            for s in range(1, _N_STAGES):
+                _combine(stages, _A[s], s, h, y, work)
+                if not _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch):
+                    status = IntegratorStatus.SINGULAR_MASS_MATRIX
+                    return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+            _combine(stages, _B, _N_STAGES, h, y, y_new)
+            if not _fun(kernels, t_new, y_new, local, profile, f_new, scratch):
+                status = IntegratorStatus.SINGULAR_MASS_MATRIX
+                return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+            nfev += _N_STAGES
+            for i in range(size):
+                stages[_N_STAGES, i] = f_new[i]
+            error_norm = _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3)
+            if error_norm < 1.0:
+                if error_norm == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm**_ERROR_EXPONENT)
+                if step_rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm**_ERROR_EXPONENT)
+            step_rejected = True
+            rejected += 1
+        if accepted < step_times.shape[0]:
+            step_times[accepted] = t_new
+        accepted += 1
+        if sample < n_samples and t_eval[sample] <= t_new:
+            _dense_coefficients(
+                kernels, t, h, y, y_new, f_new, stages, local, profile, dense, scratch, work
+            )
+            nfev += _N_EXTENDED - _N_STAGES - 1
+            while sample < n_samples and t_eval[sample] <= t_new:
+                _interpolate(t_eval[sample], t, h, y, dense, out_y[sample])
+                sample += 1
+        t = t_new
+        for i in range(size):
+            y[i] = y_new[i]
+            f[i] = f_new[i]
+        for i in range(size):
+            if not abs(y[i]) <= settle.blow_up[i]:  # also catches NaN
+                status = IntegratorStatus.BLOW_UP
+                return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+        if t >= segment_end and t < t_end:
+            segment_end = _segment_end(profile, t, t_end)
+        if _settled(y, settle.rate_tol):
+            if settled_since < 0.0:
+                settled_since = t
+            if settle_time < 0.0 and t - settled_since >= settle.hold:
+                settle_time = settled_since
+                if settle.stop:
+                    status = IntegratorStatus.SETTLED
+                    return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+        else:
+            settled_since = -1.0
+            settle_time = -1.0
+    status = IntegratorStatus.REACHED_END
+    return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+
+
+@jit
+def torque_samples(kernels, times, states, p, profile, out):
+    """ω, ω̇ and the drive torque (``derive_drive_torque``) at each sample into the rows of
+    ``out``; False if the mass matrix is not positive definite at some sample."""
+    size = states.shape[1] // 2
+    local = np.empty(p.shape[0])
+    q = np.empty(size)
+    u = np.empty(size)
+    acc = np.empty(size)
+    mass_matrix = np.empty((size, size))
+    forcing = np.empty(size)
+    factor = np.empty((size, size))
+    tau = np.empty(1)
+    for k in range(times.shape[0]):
+        omega, omega_d = speed_at(times[k], profile)
+        for i in range(p.shape[0]):
+            local[i] = p[i]
+        local[_OMEGA] = omega
+        for i in range(size):
+            q[i] = states[k, i]
+            u[i] = states[k, size + i]
+        if not accelerations(kernels, q, u, local, omega_d, acc, mass_matrix, forcing, factor):
+            return False
+        drive_torque(kernels, q, u, acc, local, omega_d, tau)
+        out[k, 0] = omega
+        out[k, 1] = omega_d
+        out[k, 2] = tau[0]
+    return True

@@ -1,0 +1,57 @@
+"""Inputs and outcome of the compiled integrator (:mod:`._dop853`), as NamedTuples.
+
+In a module of their own so that the types are known without importing the integrator
+(which imports SciPy's DOP853 tableau, and with it ``scipy.integrate``).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .._status import IntegratorStatus
+
+__all__ = ["Integration", "SettleControl", "SpeedTable", "StepControl"]
+
+
+class SpeedTable(NamedTuple):
+    """ω(t) piecewise linear through (times[k], speeds[k]), constant beyond the ends."""
+
+    times: np.ndarray
+    speeds: np.ndarray
+
+
+class StepControl(NamedTuple):
+    """Tolerances and step limits: ``atol`` per component; ``first_step`` 0 is SciPy's
+    automatic choice; ``max_steps`` accepted steps at most."""
+
+    rtol: float
+    atol: np.ndarray
+    max_step: float
+    first_step: float
+    max_steps: int
+
+
+class SettleControl(NamedTuple):
+    """The settle event (every rate below its ``rate_tol`` for ``hold`` seconds; ``stop``:
+    end there) and the blow-up bound of each |y_i|."""
+
+    rate_tol: np.ndarray
+    hold: float
+    stop: bool
+    blow_up: np.ndarray
+
+
+class Integration(NamedTuple):
+    """How :func:`integrate` ended: :class:`IntegratorStatus`, the time reached, samples
+    written, right-hand-side evaluations, accepted and rejected steps, and the settle time
+    (−1: never settled)."""
+
+    status: IntegratorStatus
+    t: float
+    samples: int
+    nfev: int
+    accepted: int
+    rejected: int
+    settle_time: float

@@ -1,0 +1,45 @@
+"""The one decorator of every compiled driver: numba's ``njit``, cached in ballbalancer's
+cache folder.
+
+``jit(function)`` is ``numba.njit(cache=True, nogil=True)`` whose cache lives in
+``<cache>/numba`` (``$BALLBALANCER_CACHE_DIR``, see :mod:`ballbalancer._cache`) rather than
+beside the installed sources, so one folder holds everything ballbalancer compiles.  numba
+reads its cache folder when a function is decorated; it is set for ballbalancer's
+functions only, and numba's setting for everyone else is left as it was.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, TypeVar
+
+import numba
+from numba.core import config as numba_config
+
+from .._cache import writable_cache_dir
+
+__all__ = ["jit"]
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+@contextmanager
+def _cache_folder() -> Iterator[None]:
+    previous = numba_config.CACHE_DIR
+    numba_config.CACHE_DIR = str(writable_cache_dir("numba"))
+    try:
+        yield
+    finally:
+        numba_config.CACHE_DIR = previous
+
+
+def jit(function: F | None = None, *, inline: bool = False) -> Any:
+    """Compile ``function`` with numba (nopython, cached, releasing the GIL); ``inline``
+    inlines it into its callers at numba's IR level."""
+
+    def decorate(func: F) -> Any:
+        with _cache_folder():
+            return numba.njit(cache=True, nogil=True, inline="always" if inline else "never")(func)
+
+    return decorate if function is None else decorate(function)

@@ -1,0 +1,267 @@
+r"""Transients and run-ups of the full nonlinear equations of motion: :func:`simulate`.
+
+The equations are those of the symbolic model in the rotating frame, ``M(q) q̈ = f(q, q̇,
+ω, ω̇)``, first-order form ``y = (q, q̇)``; a speed profile ω(t) enters through ω and the
+Euler terms in ω̇ (derived, not approximated).  The integrator is the compiled DOP853 of
+:mod:`ballbalancer.compiled` (SciPy's algorithm, same steps), with SciPy's Radau and the
+exact compiled Jacobian as the stiff fallback.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .._names import COORDINATE_DIMENSIONS, ROTOR_COORDINATE_NAMES
+from .._status import RESULTS, IntegratorStatus
+from ..analysis import scales_of
+from ..case import PARAMETERS, Case
+from ..compiled import CompiledModel, SettleControl, SpeedTable, StepControl, compile_model
+from ._profile import SpeedProfile
+from ._trajectory import IntegratorOptions, Trajectory
+
+__all__ = [
+    "INITIAL_NAMES",
+    "default_ball_angles",
+    "initial_state",
+    "simulate",
+    "state_scales",
+]
+
+_OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
+#: Names of the initial values :func:`initial_state` takes: the coordinates (``beta``: one
+#: angle per ball) and their rates (suffix ``_d``).
+INITIAL_NAMES: tuple[str, ...] = (
+    *COORDINATE_DIMENSIONS,
+    *(f"{c}_d" for c in COORDINATE_DIMENSIONS),
+)
+
+
+def default_ball_angles(n_balls: int) -> np.ndarray:
+    """β_i = 30° + (i − 1)·45° (for two balls 30° and 75°, the benchmark's start)."""
+    return np.radians(30.0 + 45.0 * np.arange(n_balls))
+
+
+def initial_state(
+    case: Case, values: Mapping[str, float | Sequence[float]] | None = None
+) -> np.ndarray:
+    """``y0 = (q, q̇)`` from named values; anything not given is zero (rotor at rest at the
+    origin of the rotating frame), the balls at :func:`default_ball_angles` unless given.
+
+    Names: ``x_c, y_c, z_c, gamma1, gamma2`` and ``beta`` (one angle per ball), their rates
+    with the suffix ``_d`` (``beta_d``: one per ball).
+    """
+    n = case.n_balls
+    y = np.zeros(2 * (5 + n))
+    y[5 : 5 + n] = default_ball_angles(n)
+    for name, value in (values or {}).items():
+        if name not in INITIAL_NAMES:
+            raise ValueError(f"initial {name!r}: unknown; allowed: {', '.join(INITIAL_NAMES)}")
+        if name in ("beta", "beta_d"):
+            vector = np.atleast_1d(np.asarray(value, dtype=float))
+            if vector.shape != (n,):
+                raise ValueError(f"initial {name} = {value!r}: need {n} values (one per ball)")
+            start = 5 if name == "beta" else 10 + n
+            y[start : start + n] = vector
+            continue
+        base = name.removesuffix("_d")
+        index = ROTOR_COORDINATE_NAMES.index(base) + (5 + n if name.endswith("_d") else 0)
+        y[index] = float(value)  # type: ignore[arg-type]
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"initial state {values!r}: every value must be finite")
+    return y
+
+
+def state_scales(case: Case, omega: float) -> np.ndarray:
+    """Natural scale of each state component at speed ω: L for positions, 1 rad for angles,
+    L ω and ω for their rates (L: :func:`ballbalancer.analysis.scales_of`)."""
+    n = case.n_balls
+    length = scales_of(case).length
+    return np.array([length] * 3 + [1.0] * (2 + n) + [length * omega] * 3 + [omega] * (2 + n))
+
+
+def _bounds(case: Case, scale: np.ndarray) -> np.ndarray:
+    n = case.n_balls
+    bounds = np.full(2 * (5 + n), np.inf)
+    bounds[:3] = 1e3 * scale[:3]
+    bounds[3:5] = math.pi / 2
+    return bounds
+
+
+def _radau(
+    model: CompiledModel,
+    params: np.ndarray,
+    profile: SpeedProfile,
+    y: np.ndarray,
+    t0: float,
+    t_end: float,
+    t_eval: np.ndarray,
+    rtol: float,
+    atol: np.ndarray,
+) -> Any:
+    import scipy.integrate  # only for the stiff fallback: it costs a start-up import
+
+    def local(t: float) -> tuple[np.ndarray, float]:
+        omega, omega_d = profile.speed_and_rate(t)
+        p = params.copy()
+        p[_OMEGA] = omega
+        return p, omega_d
+
+    def fun(t: float, state: np.ndarray) -> np.ndarray:
+        p, omega_d = local(t)
+        return model.rhs(state, p, omega_d)
+
+    def jac(t: float, state: np.ndarray) -> np.ndarray:
+        p, omega_d = local(t)
+        return model.state_matrix(state, p, omega_d)
+
+    return scipy.integrate.solve_ivp(
+        fun, (t0, t_end), y, method="Radau", jac=jac, t_eval=t_eval, rtol=rtol, atol=atol
+    )
+
+
+def simulate(
+    case: Case,
+    t_end: float,
+    *,
+    initial: Mapping[str, float | Sequence[float]] | np.ndarray | None = None,
+    profile: SpeedProfile | None = None,
+    t_eval: np.ndarray | None = None,
+    samples: int = 1001,
+    options: IntegratorOptions | None = None,
+) -> Trajectory:
+    """Integrate the full nonlinear equations of motion from ``initial`` to ``t_end``.
+
+    Parameters
+    ----------
+    case
+        The rotor, supports and balancer; its speed is used unless ``profile`` is given.
+    t_end
+        Final time (s), > 0.
+    initial
+        Named initial values (:func:`initial_state`) or a full state vector ``(q, q̇)``.
+    profile
+        Speed profile ω(t) (:class:`SpeedProfile`); default constant at the case's speed.
+    t_eval, samples
+        Output times (default ``samples`` points evenly from 0 to ``t_end``), from the
+        integrator's dense output.
+    options
+        :class:`IntegratorOptions`.
+
+    Returns
+    -------
+    Trajectory
+        Samples, ω(t), drive torque, status/message and counters.
+
+    Examples
+    --------
+    >>> from ballbalancer import reference_case
+    >>> run = simulate(reference_case(), 2.0, samples=5)
+    >>> run.status.name, run.states.shape
+    ('successful', (5, 14))
+    """
+    options = options or IntegratorOptions()
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} s: must be a finite time > 0")
+    profile = profile or SpeedProfile.constant(case.operation.speed)
+    if t_eval is None:
+        if samples < 2:
+            raise ValueError(f"samples = {samples!r}: must be >= 2")
+        t_eval = np.linspace(0.0, t_end, samples)
+    t_eval = np.ascontiguousarray(t_eval, dtype=float)
+    if t_eval.ndim != 1 or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0 or t_eval[-1] > t_end:
+        raise ValueError("t_eval: must be strictly increasing times within [0, t_end]")
+    if isinstance(initial, np.ndarray):
+        y0 = np.array(initial, dtype=float)
+        if y0.shape != (2 * (5 + case.n_balls),):
+            raise ValueError(
+                f"initial: state vector of shape {y0.shape}, need ({2 * (5 + case.n_balls)},)"
+            )
+    else:
+        y0 = initial_state(case, initial)
+
+    started = time.perf_counter()
+    model = compile_model(case.n_balls, case.support.torsional_damping_frame)
+    params = case.parameter_vector()
+    times, speeds = profile.arrays()
+    table = SpeedTable(times, speeds)
+    scale = state_scales(case, max(speeds))
+    atol = options.rtol * options.atol_scale * scale
+    rate_tol = options.settle_rate * scale[5 + case.n_balls :]
+    rate_tol = np.concatenate([np.full(5 + case.n_balls, np.inf), rate_tol])
+    out = np.full((len(t_eval), len(y0)), np.nan)
+    step_times = np.empty(min(options.max_steps, 100_000))
+    y = y0.copy()
+    method = "dop853"
+    outcome = IntegratorStatus.REACHED_END
+    nfev, n_steps, n_rejected, t_reached, n_out, settle = 0, 0, 0, 0.0, 0, -1.0
+    if options.method in ("auto", "dop853"):
+        steps = StepControl(
+            options.rtol, atol, options.max_step, options.first_step, options.max_steps
+        )
+        settle_control = SettleControl(
+            rate_tol, options.settle_hold, options.stop_on_settle, _bounds(case, scale)
+        )
+        run = model.integrate(
+            y, float(t_end), t_eval, params, table, steps, settle_control, out, step_times
+        )
+        outcome, t_reached, n_out = run.status, run.t, run.samples
+        nfev, n_steps, n_rejected, settle = run.nfev, run.accepted, run.rejected, run.settle_time
+    status, message = outcome.result, outcome.message
+    if options.method == "radau" or (options.method == "auto" and outcome.stiff):
+        method = "radau" if options.method == "radau" else "dop853+radau"
+        start = 0.0 if options.method == "radau" else t_reached
+        y_start = y0 if options.method == "radau" else y
+        remaining = t_eval[t_eval > start] if start > 0 else t_eval
+        sol = _radau(
+            model, params, profile, y_start, start, float(t_end), remaining, options.rtol, atol
+        )
+        n_out = len(t_eval) - len(remaining) + sol.y.shape[1]
+        out[len(t_eval) - len(remaining) : n_out] = sol.y.T
+        nfev += sol.nfev
+        n_steps += len(sol.t)
+        t_reached = float(sol.t[-1]) if sol.t.size else start
+        status = RESULTS.successful if sol.success else RESULTS.max_steps_reached
+        message = "reached t_end" if sol.success else f"Radau: {sol.message}"
+        if sol.success and outcome.stiff:
+            message = (
+                f"DOP853 stopped at t = {start:.6g} s ({outcome.message}); Radau went on to t_end"
+            )
+    kept = slice(0, n_out)
+    torque = np.full((n_out, 3), np.nan)
+    if n_out:
+        torques = model.torque_samples(t_eval[kept], out[kept], params, table)
+        if torques is None:
+            failed = IntegratorStatus.SINGULAR_MASS_MATRIX
+            status, message = failed.result, failed.message
+        else:
+            torque = torques
+    settle_time = settle if settle >= 0 else math.nan
+    if not math.isnan(settle_time):
+        message += f"; settled at t = {settle_time:.6g} s"
+    return Trajectory(
+        case=case,
+        profile=profile,
+        options=options,
+        times=t_eval[kept],
+        states=out[kept],
+        omega=torque[:, 0],
+        omega_dot=torque[:, 1],
+        drive_torque=torque[:, 2],
+        status=status,
+        message=message,
+        t_final=float(t_reached),
+        settle_time=settle_time,
+        nfev=int(nfev),
+        n_steps=int(n_steps),
+        n_rejected=int(n_rejected),
+        wall_time=time.perf_counter() - started,
+        method=method,
+        step_times=step_times[: min(n_steps, len(step_times))]
+        if method == "dop853"
+        else np.empty(0),
+    )
