@@ -20,8 +20,8 @@ def readonly(array: np.ndarray) -> np.ndarray:
     already)."""
     if not array.flags.writeable and array.base is None:
         return array
-    out = np.array(array, copy=True)
-    out.setflags(write=False)
+    out = array.copy()
+    out.flags.writeable = False
     return out
 
 
@@ -29,7 +29,19 @@ class ReadOnlyArrays:
     """Base of the result dataclasses: stores every numpy array field as :func:`readonly`."""
 
     def __post_init__(self) -> None:
-        for f in fields(self):  # type: ignore[arg-type]
-            value = getattr(self, f.name)
+        for name in _array_fields(type(self)):
+            value = getattr(self, name)
             if isinstance(value, np.ndarray):
-                object.__setattr__(self, f.name, readonly(value))
+                object.__setattr__(self, name, readonly(value))
+
+
+_ARRAY_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _array_fields(kind: type) -> tuple[str, ...]:
+    """The fields declared as arrays (``np.ndarray`` annotations), found once per class."""
+    found = _ARRAY_FIELDS.get(kind)
+    if found is None:
+        names = tuple(f.name for f in fields(kind) if "ndarray" in str(f.type))
+        found = _ARRAY_FIELDS[kind] = names
+    return found

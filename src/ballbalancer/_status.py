@@ -29,7 +29,15 @@ class RESULTS(enum.Enum):
         return self in (RESULTS.successful, RESULTS.partial)
 
 
-class NewtonStatus(enum.IntEnum):
+class _Code(enum.IntEnum):
+    """A status code of a compiled driver; :attr:`message` says what it means."""
+
+    @property
+    def message(self) -> str:
+        return _MEANINGS[type(self).__name__][self.name]
+
+
+class NewtonStatus(_Code):
     """How a damped Newton solve from one start ended (``newton_starts``)."""
 
     CONVERGED = 0
@@ -37,20 +45,8 @@ class NewtonStatus(enum.IntEnum):
     SINGULAR = 2
     LINE_SEARCH_FAILED = 3
 
-    @property
-    def message(self) -> str:
-        return _NEWTON_MESSAGES[self.name]
 
-
-_NEWTON_MESSAGES = {
-    "CONVERGED": "every scaled residual below the tolerance",
-    "MAX_ITERATIONS": "the iteration limit was reached",
-    "SINGULAR": "the regularised step failed (the normal equations are not positive definite)",
-    "LINE_SEARCH_FAILED": "no step along the Newton direction reduced the residual",
-}
-
-
-class BranchEnd(enum.IntEnum):
+class BranchEnd(_Code):
     """Why the pseudo-arclength tracing of a branch stopped (``trace_branch``)."""
 
     LEFT_RANGE = 0
@@ -59,21 +55,8 @@ class BranchEnd(enum.IntEnum):
     CLOSED_LOOP = 3
     POINT_LIMIT = 4
 
-    @property
-    def message(self) -> str:
-        return _BRANCH_MESSAGES[self.name]
 
-
-_BRANCH_MESSAGES = {
-    "LEFT_RANGE": "left the range",
-    "STEP_UNDERFLOW": "step underflow",
-    "LEFT_DOMAIN": "left the domain",
-    "CLOSED_LOOP": "closed loop",
-    "POINT_LIMIT": "point limit",
-}
-
-
-class IntegratorStatus(enum.IntEnum):
+class IntegratorStatus(_Code):
     """How the compiled DOP853 integration ended (``integrate``)."""
 
     REACHED_END = 0
@@ -84,13 +67,15 @@ class IntegratorStatus(enum.IntEnum):
     SINGULAR_MASS_MATRIX = 5
 
     @property
-    def message(self) -> str:
-        return _INTEGRATOR_OUTCOMES[self.name][1]
-
-    @property
     def result(self) -> RESULTS:
         """The user-facing status of a run that ended so."""
-        return _INTEGRATOR_OUTCOMES[self.name][0]
+        if self in (IntegratorStatus.REACHED_END, IntegratorStatus.SETTLED):
+            return RESULTS.successful
+        if self == IntegratorStatus.BLOW_UP:
+            return RESULTS.blow_up
+        if self == IntegratorStatus.SINGULAR_MASS_MATRIX:
+            return RESULTS.singular_mass_matrix
+        return RESULTS.max_steps_reached
 
     @property
     def stiff(self) -> bool:
@@ -98,17 +83,28 @@ class IntegratorStatus(enum.IntEnum):
         return self in (IntegratorStatus.STEP_TOO_SMALL, IntegratorStatus.MAX_STEPS)
 
 
-_INTEGRATOR_OUTCOMES = {
-    "REACHED_END": (RESULTS.successful, "reached t_end"),
-    "SETTLED": (RESULTS.successful, "settled; stopped at the settle event"),
-    "STEP_TOO_SMALL": (RESULTS.max_steps_reached, "step size too small (stiff, or a singularity)"),
-    "MAX_STEPS": (RESULTS.max_steps_reached, "the maximum number of steps was reached"),
-    "BLOW_UP": (
-        RESULTS.blow_up,
-        "the solution left its bounds (|x|, |y|, |z| > 1000 L, |γ| > π/2, or not finite)",
-    ),
-    "SINGULAR_MASS_MATRIX": (
-        RESULTS.singular_mass_matrix,
-        "the mass matrix is not positive definite",
-    ),
+_MEANINGS: dict[str, dict[str, str]] = {
+    "NewtonStatus": {
+        "CONVERGED": "every scaled residual below the tolerance",
+        "MAX_ITERATIONS": "the iteration limit was reached",
+        "SINGULAR": "the regularised step failed (the normal equations are not positive definite)",
+        "LINE_SEARCH_FAILED": "no step along the Newton direction reduced the residual",
+    },
+    "BranchEnd": {
+        "LEFT_RANGE": "left the range",
+        "STEP_UNDERFLOW": "step underflow",
+        "LEFT_DOMAIN": "left the domain",
+        "CLOSED_LOOP": "closed loop",
+        "POINT_LIMIT": "point limit",
+    },
+    "IntegratorStatus": {
+        "REACHED_END": "reached t_end",
+        "SETTLED": "settled; stopped at the settle event",
+        "STEP_TOO_SMALL": "step size too small (stiff, or a singularity)",
+        "MAX_STEPS": "the maximum number of steps was reached",
+        "BLOW_UP": (
+            "the solution left its bounds (|x|, |y|, |z| > 1000 L, |γ| > π/2, or not finite)"
+        ),
+        "SINGULAR_MASS_MATRIX": "the mass matrix is not positive definite",
+    },
 }

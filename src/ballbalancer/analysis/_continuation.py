@@ -70,7 +70,14 @@ class _Tracer:
         bounds = np.array([1e3 * scales.length] * 3 + [np.pi / 2] * 2 + [np.inf] * case.n_balls)
         ds0 = (self.hi - self.lo) / self.lam_scale / options.points
         self.controls = TraceControls(
-            self.lo, self.hi, ds0, 1e-9 * ds0, 4 * ds0, options.tolerance, bounds
+            self.lo,
+            self.hi,
+            ds0,
+            1e-9 * ds0,
+            4 * ds0,
+            options.tolerance,
+            bounds,
+            options.max_points,
         )
         self.scales = scales
 
@@ -84,9 +91,7 @@ class _Tracer:
         reference = np.zeros(self.size + 1)
         reference[self.size] = sign
         t0, _ = self.model.tangent(z0, reference, self.problem)
-        traced = self.model.trace_branch(
-            z0, t0, self.problem, self.controls, self.options.max_points
-        )
+        traced = self.model.trace_branch(z0, t0, self.problem, self.controls)
         return traced.points, traced.end.message
 
     def correct(self, z_pred: np.ndarray, direction: np.ndarray) -> np.ndarray | None:

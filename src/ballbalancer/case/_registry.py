@@ -201,17 +201,8 @@ def quantity(
     default: float | Any = REQUIRED,
 ) -> Any:
     """A physical parameter field (sweepable and continuable)."""
-    entry = Parameter(
-        "quantity",
-        description,
-        symbol=symbol,
-        dimension=dimension,
-        bounds=bounds,
-        default=default,
-        sweepable=True,
-        continuable=True,
-    )
-    return _field(entry)
+    entry = Parameter("quantity", description, symbol, dimension, bounds, default=default)
+    return _field(replace(entry, sweepable=True, continuable=True))
 
 
 def count(description: str, *, bounds: Bounds) -> Any:

@@ -66,6 +66,7 @@ FRAME_EXPLANATION = (
 
 # Rounding in user-given inertias (e.g. a thin disc with J_p = 2 J_T exactly) must not fail.
 _INERTIA_SLACK = 1e-9
+_TILT_DESCRIPTION = "tilt θ of the track plane against the plane normal to the shaft"
 _TILT = Bounds(
     -math.pi / 2, math.pi / 2, low_open=True, high_open=True, display=("-90 deg", "90 deg")
 )
@@ -112,6 +113,12 @@ class Section:
                 self.section, entry.name, value, entry.allowed(), detail=_count_hint(value)
             )
         object.__setattr__(self, entry.name, int(value))  # type: ignore[call-overload]
+
+
+def _offset(symbol: str, description: str) -> Any:
+    """A displacement of the track from its place in the paper (0: the paper's placement;
+    radial offsets in the rotating frame)."""
+    return quantity(symbol, "length", f"{description} (0: the paper)", default=0.0)
 
 
 def _check_choice(entry: Parameter, value: object) -> None:
@@ -184,10 +191,7 @@ class Support(Section):
         "c", "damping", "translational viscous damping c", bounds=NON_NEGATIVE
     )
     torsional_stiffness: float = quantity(
-        "k_T",
-        "torsional_stiffness",
-        "tilting stiffness k_T about both transverse axes",
-        bounds=POSITIVE,
+        "k_T", "torsional_stiffness", "tilting stiffness k_T (both axes)", bounds=POSITIVE
     )
     torsional_damping: float = quantity(
         "c_T", "torsional_damping", "tilting viscous damping c_T", bounds=NON_NEGATIVE
@@ -213,36 +217,16 @@ class Balancer(Section):
     track_radius: float = quantity(
         "R", "length", "radius R of the circle of the ball centres", bounds=POSITIVE
     )
-    tilt: float = quantity(
-        "theta",
-        "angle",
-        "tilt θ of the track plane against the plane normal to the shaft",
-        bounds=_TILT,
-    )
+    tilt: float = quantity("theta", "angle", _TILT_DESCRIPTION, bounds=_TILT)
     ball_damping: float = quantity(
         "c_b",
         "ball_damping",
         "viscous damping c_b of a ball relative to the track (torque per relative angular speed)",
         bounds=NON_NEGATIVE,
     )
-    axial_offset: float = quantity(
-        "e_z",
-        "length",
-        "axial offset e_z of the track centre from G (0: the paper)",
-        default=0.0,
-    )
-    radial_offset_x: float = quantity(
-        "e_x",
-        "length",
-        "radial offset e_x of the track centre, rotating frame (0: the paper)",
-        default=0.0,
-    )
-    radial_offset_y: float = quantity(
-        "e_y",
-        "length",
-        "radial offset e_y of the track centre, rotating frame (0: the paper)",
-        default=0.0,
-    )
+    axial_offset: float = _offset("e_z", "axial offset e_z of the track centre from G")
+    radial_offset_x: float = _offset("e_x", "radial offset e_x of the track centre, rotating frame")
+    radial_offset_y: float = _offset("e_y", "radial offset e_y of the track centre, rotating frame")
 
     def __post_init__(self) -> None:
         self._validate()

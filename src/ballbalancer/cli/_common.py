@@ -15,6 +15,7 @@ from typing import Annotated, NoReturn
 
 import typer
 from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from ..case import FRAME_EXPLANATION, PARAMETERS, Case, CaseError
@@ -32,6 +33,7 @@ __all__ = [
     "load_case_or_exit",
     "parameter_table",
     "parse_set_options",
+    "step_bar",
     "wide_console",
 ]
 
@@ -99,6 +101,16 @@ def wide_console() -> Console:
     does not fold wide tables at 80."""
     console = Console()
     return console if console.is_terminal else Console(width=150)
+
+
+def step_bar(label: str) -> Progress:
+    """A progress bar on stderr for work in named steps: ``<label>: <step> ━━━━ 0:00:03``."""
+    return Progress(
+        TextColumn(f"{label}: {{task.description}}"),
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+    )
 
 
 @contextmanager

@@ -11,11 +11,10 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from ..case import FRAMES
-from ._common import fail
+from ._common import fail, step_bar
 
 __all__ = ["compile_command"]
 
@@ -54,12 +53,7 @@ def compile_command(
     table = Table(title="Compiled (cached; loaded, not rebuilt, if there already)")
     for column in ("n", "frame", "task", "seconds"):
         table.add_column(column)
-    with Progress(
-        TextColumn("compile: {task.description}"),
-        BarColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-    ) as bar:
+    with step_bar("compile") as bar:
         progress = bar.add_task("starting", total=len(items))
         for n, f, t in items:
             bar.update(progress, description=f"n = {n}, {f}, {t}")

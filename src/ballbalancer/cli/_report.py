@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from ..case import Case
@@ -23,6 +22,7 @@ from ._common import (
     first_use,
     load_case_or_exit,
     parameter_table,
+    step_bar,
     wide_console,
 )
 from ._equilibria import equilibria_table
@@ -50,12 +50,7 @@ def _paper_table(report: PaperCheck) -> Table:
 def _write_report(case: Case, path: Path) -> None:
     from ..report import REPORT_STEPS, build_report
 
-    with Progress(
-        TextColumn("report: {task.description}"),
-        BarColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-    ) as bar:
+    with step_bar("report") as bar:
         task = bar.add_task("starting", total=len(REPORT_STEPS))
 
         def advance(step: str) -> None:

@@ -44,7 +44,7 @@ class ArclengthProblem(NamedTuple):
 
 class TraceControls(NamedTuple):
     """Limits of :func:`trace_branch`: the λ range, the arclength step (initial, least,
-    largest), the corrector tolerance and the domain (|q_i| ≤ bounds_i)."""
+    largest), the corrector tolerance, the domain (|q_i| ≤ bounds_i) and the most points."""
 
     low: float
     high: float
@@ -53,6 +53,7 @@ class TraceControls(NamedTuple):
     max_step: float
     tolerance: float
     bounds: np.ndarray
+    max_points: int
 
 
 class TracedPoints(NamedTuple):
@@ -65,7 +66,7 @@ class TracedPoints(NamedTuple):
     steps: np.ndarray
 
 
-@jit
+@jit(inline=True)
 def _bordered_matrix(kernels, z, problem, local, values, jac, pjac, matrix):
     """Scaled [∂E/∂x  ∂E/∂λ] at z into the top rows of ``matrix``."""
     n = z.shape[0] - 1
@@ -85,7 +86,7 @@ def _bordered_matrix(kernels, z, problem, local, values, jac, pjac, matrix):
         )
 
 
-@jit
+@jit(inline=True)
 def _scratch(size, n_params):
     """Scratch of the corrector and the tangent: p copy, E, ∂E/∂q, ∂E/∂p, the bordered
     matrix, two (5+n+1)-vectors and LU workspace."""
@@ -151,7 +152,7 @@ def tangent(kernels, z, reference, problem, out):
     return lu_determinant_sign(matrix, work)
 
 
-@jit
+@jit(inline=True)
 def _store(points, count, z, t, det, ds):
     for i in range(z.shape[0]):
         points.z[count, i] = z[i]
@@ -160,7 +161,7 @@ def _store(points, count, z, t, det, ds):
     points.steps[count] = ds
 
 
-@jit
+@jit(inline=True)
 def _end_on_bound(kernels, z, z_new, problem, controls, fixed):
     """The point where the step from z to z_new crosses the nearer end of the λ range, put
     on it by the corrector; its share of the step, or −1 if the corrector failed."""

@@ -13,10 +13,12 @@ blow-up detection.  Outcomes are :class:`~ballbalancer._status.IntegratorStatus`
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 from .._status import IntegratorStatus
 from ..case import PARAMETERS
@@ -28,6 +30,24 @@ from ._kernels import drive_torque
 __all__ = ["integrate", "speed_at", "torque_samples"]
 
 
+def _scipy_tableau() -> ModuleType:
+    """SciPy's DOP853 coefficients (``scipy.integrate._ivp.dop853_coefficients``), loaded
+    from their file: importing the module would import all of ``scipy.integrate`` first
+    (a quarter of a second at every start)."""
+    scipy = importlib.util.find_spec("scipy")
+    if scipy is not None and scipy.origin is not None:
+        path = Path(scipy.origin).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
+        spec = importlib.util.spec_from_file_location("ballbalancer_dop853_tableau", path)
+        if spec is not None and spec.loader is not None and path.exists():
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            return module
+    from scipy.integrate._ivp import dop853_coefficients
+
+    return dop853_coefficients
+
+
+_dop853 = _scipy_tableau()
 _N_STAGES = _dop853.N_STAGES
 _A = np.ascontiguousarray(_dop853.A)
 _B = np.ascontiguousarray(_dop853.B)
@@ -97,13 +117,9 @@ def _rms(x, scale):
 
 
 @jit
-def _dense_coefficients(
-    kernels, t_old, h, y_old, y_new, f_new, stages, local, profile, dense, scratch, work
-):
-    """Hairer's DOP853 interpolant for the step (t_old, t_old + h): rows of ``dense``."""
-    for s in range(_N_STAGES + 1, _N_EXTENDED):
-        _combine(stages, _A[s], s, h, y_old, work)
-        _fun(kernels, t_old + _C[s] * h, work, local, profile, stages[s], scratch)
+def _dense_rows(h, y_old, y_new, f_new, stages, dense):
+    """Hairer's DOP853 interpolant for a step of length h from its 16 stages: rows of
+    ``dense``."""
     for i in range(y_old.shape[0]):
         delta = y_new[i] - y_old[i]
         dense[0, i] = delta
@@ -279,9 +295,10 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
             step_times[accepted] = t_new
         accepted += 1
         if sample < n_samples and t_eval[sample] <= t_new:
-            _dense_coefficients(
-                kernels, t, h, y, y_new, f_new, stages, local, profile, dense, scratch, work
-            )
+            for s in range(_N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
+                _combine(stages, _A[s], s, h, y, work)
+                _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch)
+            _dense_rows(h, y, y_new, f_new, stages, dense)
             nfev += _N_EXTENDED - _N_STAGES - 1
             while sample < n_samples and t_eval[sample] <= t_new:
                 _interpolate(t_eval[sample], t, h, y, dense, out_y[sample])

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._status import IntegratorStatus
 
-__all__ = ["Integration", "SettleControl", "SpeedTable", "StepControl"]
+__all__ = ["Integration", "Run", "SettleControl", "SpeedTable", "StepControl"]
 
 
 class SpeedTable(NamedTuple):
@@ -55,3 +55,16 @@ class Integration(NamedTuple):
     accepted: int
     rejected: int
     settle_time: float
+
+
+class Run(NamedTuple):
+    """What :meth:`~ballbalancer.compiled.CompiledModel.integrate` integrates: from (0, y)
+    to t_end, samples at t_eval, parameters p, the speed profile and the controls."""
+
+    y: np.ndarray
+    t_end: float
+    t_eval: np.ndarray
+    p: np.ndarray
+    profile: SpeedTable
+    steps: StepControl
+    settle: SettleControl

@@ -19,9 +19,9 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 import numba
 import numpy as np
@@ -29,10 +29,10 @@ import numpy as np
 from .._cache import writable_cache_dir
 from .._status import BranchEnd
 from ..case import PARAMETER_NAMES, check_frame
-from . import _arclength, _dynamics, _equilibrium
+from . import _arclength, _dop853, _dynamics, _equilibrium
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
-from ._integration import Integration, SettleControl, SpeedTable, StepControl
+from ._integration import Integration, Run, SettleControl, SpeedTable, StepControl
 from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
 from ._sources import part_source, shipped_path
@@ -76,6 +76,7 @@ class CompiledModel:
         self.torsional_damping_frame = torsional_damping_frame
         self._loaded: dict[str, LoadedKernels] = {}
         self._addresses = dict.fromkeys(SPECS, 0)
+        self._table = KernelTable(**self._addresses)
         self._prepared: set[str] = set()
         self._lock = threading.RLock()
 
@@ -94,7 +95,7 @@ class CompiledModel:
         for part in parts:
             if part not in self._loaded:
                 self._load(part)
-        return KernelTable(**self._addresses)
+        return self._table
 
     def _load(self, part: str) -> None:
         with self._lock:
@@ -115,6 +116,7 @@ class CompiledModel:
                     time.perf_counter() - started,
                 )
             self._addresses.update(loaded.addresses)
+            self._table = KernelTable(**self._addresses)
             self._loaded[part] = loaded
 
     def prepare(self, task: str) -> None:
@@ -144,6 +146,11 @@ class CompiledModel:
                     "compiled %s in %.2f s", _DESCRIPTIONS[task], time.perf_counter() - started
                 )
                 _write_marker(task)
+
+    def _ready(self, task: str) -> KernelTable:
+        """The kernel table for ``task``, its drivers compiled (:meth:`prepare`)."""
+        self.prepare(task)
+        return self.kernels(*TASKS[task])
 
     # --- single evaluations (kernels called from Python) -------------------------------
 
@@ -227,7 +234,7 @@ class CompiledModel:
         self, starts: np.ndarray, params: np.ndarray, settings: NewtonSettings
     ) -> NewtonResults:
         """Damped Newton from every row of ``starts`` (:func:`._equilibrium.newton_solve`)."""
-        self.prepare("equilibria")
+        kernels = self._ready("equilibria")
         count = starts.shape[0]
         results = NewtonResults(
             np.empty((count, self.size)),
@@ -237,10 +244,10 @@ class CompiledModel:
             np.empty(count),
         )
         _equilibrium.newton_starts(
-            self.kernels("equilibria"),
+            kernels,
             _matrix(starts),
             _vec(params),
-            _newton_settings(settings),
+            _typed(settings),
             results,
         )
         return results
@@ -248,7 +255,7 @@ class CompiledModel:
     def describe(self, states: np.ndarray, params: np.ndarray) -> Descriptions | None:
         """State matrix at rest, E, ∂E/∂q and d_i at every row of ``states``; None if the
         mass matrix is not positive definite at one of them."""
-        self.prepare("equilibria")
+        kernels = self._ready("equilibria")
         count, size = states.shape[0], self.size
         out = Descriptions(
             np.empty((count, 2 * size, 2 * size)),
@@ -256,9 +263,7 @@ class CompiledModel:
             np.empty((count, size, size)),
             np.empty((count, self.n_balls)),
         )
-        ok = _equilibrium.describe_batch(
-            self.kernels("equilibria"), _matrix(states), _vec(params), out
-        )
+        ok = _equilibrium.describe_batch(kernels, _matrix(states), _vec(params), out)
         return out if ok else None
 
     def tangent(
@@ -266,11 +271,9 @@ class CompiledModel:
     ) -> tuple[np.ndarray, float]:
         """Unit branch tangent at scaled point z, oriented along ``reference``, and the sign
         of the bordered determinant (0: singular)."""
-        self.prepare("continue")
+        kernels = self._ready("continue")
         out = np.empty(self.size + 1)
-        det = _arclength.tangent(
-            self.kernels(*TASKS["continue"]), _vec(z), _vec(reference), _problem(problem), out
-        )
+        det = _arclength.tangent(kernels, _vec(z), _vec(reference), _typed(problem), out)
         return out, float(det)
 
     def correct(
@@ -284,84 +287,42 @@ class CompiledModel:
     ) -> np.ndarray | None:
         """The point on the branch that the corrector reaches from ``z_pred`` (fixing
         direction·(z − z_pred) = 0), or None if it does not converge."""
-        self.prepare("continue")
+        kernels = self._ready("continue")
         z = _vec(z_pred).copy()
-        ok, _ = _arclength.corrector(
-            self.kernels(*TASKS["continue"]),
-            z,
-            _vec(z_pred),
-            _vec(direction),
-            _problem(problem),
-            float(tolerance),
-            int(max_iterations),
-        )
+        limits = float(tolerance), int(max_iterations)
+        args = _vec(z_pred), _vec(direction), _typed(problem), *limits
+        ok, _ = _arclength.corrector(kernels, z, *args)
         return z if ok else None
 
     def trace_branch(
-        self,
-        z0: np.ndarray,
-        t0: np.ndarray,
-        problem: ArclengthProblem,
-        controls: TraceControls,
-        max_points: int,
+        self, z0: np.ndarray, t0: np.ndarray, problem: ArclengthProblem, controls: TraceControls
     ) -> Trace:
-        """Pseudo-arclength continuation from z0 along t0 (:func:`._arclength.trace_branch`)."""
-        self.prepare("continue")
-        width = self.size + 1
+        """Pseudo-arclength continuation from z0 along t0 (:func:`._arclength.trace_branch`),
+        at most ``controls.max_points`` points."""
+        kernels = self._ready("continue")
+        rows, width = int(controls.max_points), self.size + 1
         points = TracedPoints(
-            np.empty((max_points, width)),
-            np.empty((max_points, width)),
-            np.empty(max_points),
-            np.empty(max_points),
+            np.empty((rows, width)), np.empty((rows, width)), np.empty(rows), np.empty(rows)
         )
-        count, end = _arclength.trace_branch(
-            self.kernels(*TASKS["continue"]),
-            _vec(z0),
-            _vec(t0),
-            _problem(problem),
-            _controls(controls),
-            points,
-        )
+        typed = _typed(problem), _typed(controls)
+        count, end = _arclength.trace_branch(kernels, _vec(z0), _vec(t0), *typed, points)
         return Trace(TracedPoints(*(a[:count] for a in points)), BranchEnd(end))
 
     def branch_state_matrices(self, points: np.ndarray, problem: ArclengthProblem) -> np.ndarray:
         """The state matrix at rest at every scaled branch point."""
-        self.prepare("continue")
+        kernels = self._ready("continue")
         out = np.empty((points.shape[0], 2 * self.size, 2 * self.size))
-        _arclength.branch_state_matrices(
-            self.kernels(*TASKS["continue"]), _matrix(points), _problem(problem), out
-        )
+        _arclength.branch_state_matrices(kernels, _matrix(points), _typed(problem), out)
         return out
 
-    def integrate(
-        self,
-        y: np.ndarray,
-        t_end: float,
-        t_eval: np.ndarray,
-        params: np.ndarray,
-        profile: SpeedTable,
-        steps: StepControl,
-        settle: SettleControl,
-        out: np.ndarray,
-        step_times: np.ndarray,
-    ) -> Integration:
-        """DOP853 from (0, y) to t_end (:func:`._dop853.integrate`); ``y`` (updated in place:
-        the state reached), ``out`` (samples) and ``step_times`` are filled."""
-        from . import _dop853  # imports scipy.integrate: only where it is needed
-
-        self.prepare("simulate")
+    def integrate(self, run: Run, out: np.ndarray, step_times: np.ndarray) -> Integration:
+        """DOP853 over ``run`` (:func:`._dop853.integrate`): ``run.y`` is updated in place to
+        the state reached, ``out`` (samples at ``run.t_eval``) and ``step_times`` filled."""
+        kernels = self._ready("simulate")
+        settings = _typed(run.profile), _typed(run.steps), _typed(run.settle)
+        t_span = 0.0, float(run.t_end)
         result = _dop853.integrate(
-            self.kernels("transient"),
-            y,
-            0.0,
-            float(t_end),
-            _vec(t_eval),
-            _vec(params),
-            _speeds(profile),
-            _steps(steps),
-            _settle(settle),
-            out,
-            step_times,
+            kernels, run.y, *t_span, _vec(run.t_eval), _vec(run.p), *settings, out, step_times
         )
         return Integration(*result)
 
@@ -370,73 +331,47 @@ class CompiledModel:
     ) -> np.ndarray | None:
         """Columns ω, ω̇ and the drive torque at each sample; None if the mass matrix is not
         positive definite at one of them."""
-        from . import _dop853
-
-        self.prepare("simulate")
+        kernels = self._ready("simulate")
         out = np.full((times.shape[0], 3), np.nan)
-        ok = _dop853.torque_samples(
-            self.kernels("transient"),
-            _vec(times),
-            _matrix(states),
-            _vec(params),
-            _speeds(profile),
-            out,
-        )
-        return out if ok else None
+        args = _vec(times), _matrix(states), _vec(params), _typed(profile)
+        return out if _dop853.torque_samples(kernels, *args, out) else None
 
 
 def _vec(values: object) -> np.ndarray:
-    return np.ascontiguousarray(values, dtype=np.float64)
+    """``values`` as a writable C-contiguous float64 array (copied only if need be): the
+    one array type the drivers are compiled for — a read-only one would compile them
+    again."""
+    if isinstance(values, np.ndarray) and values.dtype == np.float64:
+        flags = values.flags
+        if flags.c_contiguous and flags.writeable:
+            return values
+    return np.require(values, dtype=np.float64, requirements=["C", "W"])
 
 
 def _matrix(values: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(values, dtype=np.float64).reshape(values.shape)
+    return _vec(values).reshape(values.shape)
 
 
-def _newton_settings(s: NewtonSettings) -> NewtonSettings:
-    return NewtonSettings(
-        _vec(s.residual_scale),
-        _vec(s.variable_scale),
-        float(s.tolerance),
-        int(s.max_iterations),
-        float(s.max_step),
-    )
+_CASTS: dict[str, Callable[[Any], Any]] = {
+    "np.ndarray": _vec,
+    "float": float,
+    "int": int,
+    "bool": bool,
+}
+T = TypeVar("T", bound=tuple)
 
 
-def _problem(p: ArclengthProblem) -> ArclengthProblem:
-    return ArclengthProblem(
-        _vec(p.p),
-        int(p.parameter_index),
-        _vec(p.variable_scale),
-        float(p.parameter_scale),
-        _vec(p.residual_scale),
-    )
+def _typed(values: T) -> T:
+    """A driver's NamedTuple argument with every field of the type its annotation names:
+    the drivers are compiled for exactly these types."""
+    casts = _casts(type(values))
+    return type(values)(*(cast(v) for cast, v in zip(casts, values, strict=True)))
 
 
-def _controls(c: TraceControls) -> TraceControls:
-    return TraceControls(
-        float(c.low),
-        float(c.high),
-        float(c.step),
-        float(c.min_step),
-        float(c.max_step),
-        float(c.tolerance),
-        _vec(c.bounds),
-    )
-
-
-def _speeds(s: SpeedTable) -> SpeedTable:
-    return SpeedTable(_vec(s.times), _vec(s.speeds))
-
-
-def _steps(s: StepControl) -> StepControl:
-    return StepControl(
-        float(s.rtol), _vec(s.atol), float(s.max_step), float(s.first_step), int(s.max_steps)
-    )
-
-
-def _settle(s: SettleControl) -> SettleControl:
-    return SettleControl(_vec(s.rate_tol), float(s.hold), bool(s.stop), _vec(s.blow_up))
+@cache
+def _casts(kind: type) -> tuple[Callable[[Any], Any], ...]:
+    hints = kind.__annotations__  # strings or ForwardRefs of them: "np.ndarray", …
+    return tuple(_CASTS[str(getattr(hint, "__forward_arg__", hint))] for hint in hints.values())
 
 
 # --- warm-up calls: each task's drivers, called once with the types of real calls --------
@@ -455,8 +390,8 @@ def _warm_continuation(model: CompiledModel) -> None:
     z = np.zeros(size + 1)
     model.tangent(z, z, problem)
     model.correct(z, z, problem, tolerance=1.0, max_iterations=0)
-    controls = TraceControls(0.0, 1.0, 0.1, 0.01, 0.2, 1.0, np.ones(size))
-    model.trace_branch(z, z, problem, controls, 1)
+    controls = TraceControls(0.0, 1.0, 0.1, 0.01, 0.2, 1.0, np.ones(size), 1)
+    model.trace_branch(z, z, problem, controls)
     model.branch_state_matrices(np.zeros((0, size + 1)), problem)
 
 
@@ -466,9 +401,8 @@ def _warm_simulate(model: CompiledModel) -> None:
     steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
     settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
     empty = np.zeros(0)
-    model.integrate(
-        np.zeros(width), 0.0, empty, p, profile, steps, settle, np.zeros((0, width)), empty
-    )
+    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle)
+    model.integrate(run, np.zeros((0, width)), empty)
     model.torque_samples(empty, np.zeros((0, width)), p, profile)
 
 

@@ -20,7 +20,7 @@ from .._names import COORDINATE_DIMENSIONS, ROTOR_COORDINATE_NAMES
 from .._status import RESULTS, IntegratorStatus
 from ..analysis import scales_of
 from ..case import PARAMETERS, Case
-from ..compiled import CompiledModel, SettleControl, SpeedTable, StepControl, compile_model
+from ..compiled import CompiledModel, Run, SettleControl, SpeedTable, StepControl, compile_model
 from ._profile import SpeedProfile
 from ._trajectory import IntegratorOptions, Trajectory
 
@@ -207,7 +207,7 @@ def simulate(
             rate_tol, options.settle_hold, options.stop_on_settle, _bounds(case, scale)
         )
         run = model.integrate(
-            y, float(t_end), t_eval, params, table, steps, settle_control, out, step_times
+            Run(y, float(t_end), t_eval, params, table, steps, settle_control), out, step_times
         )
         outcome, t_reached, n_out = run.status, run.t, run.samples
         nfev, n_steps, n_rejected, settle = run.nfev, run.accepted, run.rejected, run.settle_time
