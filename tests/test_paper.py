@@ -7,6 +7,7 @@ Reference: the paper ``skew-mounted-abb-3d-dynamics`` — Eqs. (12.1–12.3), (1
 import pytest
 import sympy as sp
 
+from ballbalancer.case import PARAMETERS
 from ballbalancer.model import _paper as paper
 from ballbalancer.model import derive, identical, newton_euler_equilibrium, symbols_for
 from ballbalancer.model._newton_euler import newton_euler_raw
@@ -14,7 +15,10 @@ from ballbalancer.model._verify import verify_paper
 
 
 def _zero_offsets(s):
-    return {s.p("e_x"): 0, s.p("e_y"): 0, s.p("e_z"): 0}
+    """The paper's model: the track offsets, and every other option, at their defaults."""
+    values = PARAMETERS.paper_values()
+    assert {"e_x", "e_y", "e_z"} <= set(values) and set(values.values()) == {0.0}
+    return {s.p(name): 0 for name in values}
 
 
 @pytest.mark.parametrize("n_balls", [1, 2, 3, 4])

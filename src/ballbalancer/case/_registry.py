@@ -249,6 +249,11 @@ class Registry(Mapping[str, Parameter]):
         """The entry of a model symbol (``"theta"`` → ``balancer.tilt``)."""
         return self._by_symbol[symbol]
 
+    def paper_values(self) -> dict[str, Any]:
+        """``{symbol: default}`` of the model options that have one: the paper's model is
+        every option at its default (no track offsets, …)."""
+        return {e.symbol: e.default for e in self._entries.values() if e.symbol and not e.required}
+
     def keys_where(self, attribute: str) -> tuple[str, ...]:
         """Keys whose entry has ``attribute`` true (``"sweepable"``, ``"continuable"``)."""
         return tuple(k for k, e in self._entries.items() if getattr(e, attribute))

@@ -5,9 +5,9 @@ Drivers take the model's :class:`._kernels.KernelTable` first and group their se
 and outputs in NamedTuples; sizes come from the arrays, so each is compiled once for every
 number of balls.  Status codes are :class:`~ballbalancer._status.NewtonStatus`.
 
-Compile time shapes the layout: numba compiles a function together with every function it
-calls, again for each caller, so each driver calls only small helpers (inlined) and the
-linear algebra of :mod:`._linalg` — never a function that calls further functions.
+Compile time shapes the layout: numba compiles a function together with everything it
+calls, again for each caller, so the drivers keep their call chains short — their helpers
+are inlined, and what they call compiled is the linear algebra of :mod:`._linalg`.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ __all__ = [
 
 
 class NewtonSettings(NamedTuple):
-    """Scales and limits of :func:`newton_solve` (residual and variable scales per
+    """Scales and limits of :func:`newton_starts` (residual and variable scales per
     coordinate; tolerance on the largest scaled residual; iterations; largest scaled
     step)."""
 

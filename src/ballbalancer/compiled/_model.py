@@ -35,7 +35,7 @@ from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
 from ._integration import Integration, Run, SettleControl, SpeedTable, StepControl
 from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
-from ._sources import part_source, shipped_path
+from ._sources import part_source, source_ready
 
 __all__ = ["TASKS", "CompiledModel", "compile_model", "compile_task", "first_use_notice"]
 
@@ -233,7 +233,7 @@ class CompiledModel:
     def newton_starts(
         self, starts: np.ndarray, params: np.ndarray, settings: NewtonSettings
     ) -> NewtonResults:
-        """Damped Newton from every row of ``starts`` (:func:`._equilibrium.newton_solve`)."""
+        """Damped Newton from every row of ``starts`` (:func:`._equilibrium.newton_starts`)."""
         kernels = self._ready("equilibria")
         count = starts.shape[0]
         results = NewtonResults(
@@ -442,9 +442,7 @@ def first_use_notice(n_balls: int, torsional_damping_frame: str, task: str) -> s
     needs = []
     if not _ready_marker(task).exists():
         needs.append(f"compiling {_DESCRIPTIONS[task]} (once per machine)")
-    if not all(
-        shipped_path(n_balls, torsional_damping_frame, part).exists() for part in TASKS[task]
-    ):
+    if not all(source_ready(n_balls, torsional_damping_frame, part) for part in TASKS[task]):
         needs.append(f"deriving the kernels of n = {n_balls} with sympy (once)")
     return "; ".join(needs) + "…" if needs else None
 

@@ -14,7 +14,14 @@ from pathlib import Path
 from .._cache import writable_cache_dir
 from ._kernels import KERNEL_VERSION
 
-__all__ = ["SHIPPED_BALLS", "SHIPPED_DIR", "VERSION_LINE", "part_source", "shipped_path"]
+__all__ = [
+    "SHIPPED_BALLS",
+    "SHIPPED_DIR",
+    "VERSION_LINE",
+    "part_source",
+    "shipped_path",
+    "source_ready",
+]
 
 SHIPPED_BALLS = range(1, 5)
 SHIPPED_DIR = Path(__file__).resolve().parent / "_generated"
@@ -32,6 +39,25 @@ def recorded_version(text: str) -> str | None:
         if line.startswith(VERSION_LINE):
             return line[len(VERSION_LINE) :].strip()
     return None
+
+
+def source_ready(n_balls: int, torsional_damping_frame: str, part: str) -> bool:
+    """Whether the kernels text of a part is there (shipped or cached): no sympy needed."""
+    return any(
+        recorded_version(_head(path)) == KERNEL_VERSION
+        for path in (
+            shipped_path(n_balls, torsional_damping_frame, part),
+            _cached_path(n_balls, torsional_damping_frame, part),
+        )
+    )
+
+
+def _head(path: Path) -> str:
+    try:
+        with path.open() as handle:
+            return "".join(handle.readline() for _ in range(5))
+    except OSError:
+        return ""
 
 
 def part_source(n_balls: int, torsional_damping_frame: str, part: str) -> tuple[str, bool]:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..case import PARAMETERS
 from . import _kinematics as kin
 from . import _paper as paper
 from ._geometry import characteristic_terms
@@ -47,7 +48,8 @@ class PaperCheck:
 
 
 def _zero_offsets(s: Symbols) -> dict[sp.Symbol, sp.Expr]:
-    return {s.p("e_x"): sp.S.Zero, s.p("e_y"): sp.S.Zero, s.p("e_z"): sp.S.Zero}
+    """The paper's model: every option at its default (the track offsets zero, …)."""
+    return {s.p(name): sp.nsimplify(value) for name, value in PARAMETERS.paper_values().items()}
 
 
 def _true_eq_25(s: Symbols, i: int) -> sp.Matrix:
