@@ -6,7 +6,8 @@ derived: what a new user, a new container or a new numba version meets) and the 
 again for the warm runs.  The baseline, measured in the same run, is the usual researcher's
 path for the same 50 s transient written by hand in a fresh process: the symbolic model
 lambdified with sympy (``cse=True``), ``numpy.linalg.solve`` for q̈ and SciPy's
-``solve_ivp(method="Radau")``.
+``solve_ivp(method="Radau")`` at rtol 1e-6 (ours runs at 1e-8; the final states agree to
+1e-8 deg: the transient settles).
 
 Run:  python benchmarks/bench_first_use.py [--quick]
 """
@@ -42,7 +43,7 @@ def rhs(t, y):
     return np.concatenate([u, acc])
 y0 = np.zeros(14)
 y0[5:7] = np.radians([30.0, 75.0])
-sol = scipy.integrate.solve_ivp(rhs, (0.0, 50.0), y0, method="Radau", rtol=1e-8, atol=1e-11)
+sol = scipy.integrate.solve_ivp(rhs, (0.0, 50.0), y0, method="Radau", rtol=1e-6, atol=1e-9)
 assert sol.success, sol.message
 """
 
@@ -85,7 +86,7 @@ def main() -> None:
         ("`equilibria`, reference case, warm", warm, warm, "goal <= 1.5 s"),
     ]
     lo, hi, warm = cold_and_warm(SIMULATE, repeat)
-    sim_cold = lo
+    sim_cold, sim_warm = lo, warm
     rows += [
         ("`simulate` 50 s from 30°/75°, empty cache", lo, hi, "goal <= 6 s"),
         ("`simulate` 50 s from 30°/75°, warm", warm, warm, ""),
@@ -94,10 +95,10 @@ def main() -> None:
         base = seconds([sys.executable, "-c", BASELINE], cache)
     rows.append(
         (
-            "baseline: the same transient by hand (sympy + solve_ivp Radau)",
+            "baseline: the same transient by hand (sympy + solve_ivp Radau, rtol 1e-6)",
             base,
             base,
-            f"ours cold is {base / sim_cold:.1f}x faster",
+            f"ours cold: {sim_cold / base:.2f}x its time; warm: {base / sim_warm:.1f}x faster",
         )
     )
     lo, hi, warm = cold_and_warm(

@@ -63,7 +63,7 @@ def random_state(rng: np.random.Generator, n_balls: int) -> tuple[np.ndarray, np
 
 
 def kernel_arguments(function, n_balls: int, rng: np.random.Generator) -> tuple[list, list, set]:
-    """Arguments for a generated kernel ``<name>_py`` (or its compiled forms): random inputs
+    """Arguments for a generated kernel (its Python function or its machine code): random inputs
     (q, u, a, p, ω̇) and NaN-filled outputs (a kernel must set every entry, zeros too).
     Returns (argument names, values, names of the inputs)."""
     size = 5 + n_balls

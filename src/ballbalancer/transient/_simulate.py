@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -165,56 +165,35 @@ def simulate(
     ('successful', (5, 14))
     """
     options = options or IntegratorOptions()
-    if not (math.isfinite(t_end) and t_end > 0):
-        raise ValueError(f"t_end = {t_end!r} s: must be a finite time > 0")
     profile = profile or SpeedProfile.constant(case.operation.speed)
-    if t_eval is None:
-        if samples < 2:
-            raise ValueError(f"samples = {samples!r}: must be >= 2")
-        t_eval = np.linspace(0.0, t_end, samples)
-    t_eval = np.ascontiguousarray(t_eval, dtype=float)
-    if t_eval.ndim != 1 or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0 or t_eval[-1] > t_end:
-        raise ValueError("t_eval: must be strictly increasing times within [0, t_end]")
-    if isinstance(initial, np.ndarray):
-        y0 = np.array(initial, dtype=float)
-        if y0.shape != (2 * (5 + case.n_balls),):
-            raise ValueError(
-                f"initial: state vector of shape {y0.shape}, need ({2 * (5 + case.n_balls)},)"
-            )
-    else:
-        y0 = initial_state(case, initial)
-
+    t_eval = _sample_times(t_end, t_eval, samples)
+    y0 = _initial_vector(case, initial)
     started = time.perf_counter()
     model = compile_model(case.n_balls, case.support.torsional_damping_frame)
     params = case.parameter_vector()
-    times, speeds = profile.arrays()
-    table = SpeedTable(times, speeds)
-    scale = state_scales(case, max(speeds))
+    table = SpeedTable(*profile.arrays())
+    scale = state_scales(case, max(profile.speeds))
     atol = options.rtol * options.atol_scale * scale
-    rate_tol = options.settle_rate * scale[5 + case.n_balls :]
-    rate_tol = np.concatenate([np.full(5 + case.n_balls, np.inf), rate_tol])
     out = np.full((len(t_eval), len(y0)), np.nan)
     step_times = np.empty(min(options.max_steps, 100_000))
     y = y0.copy()
-    method = "dop853"
-    outcome = IntegratorStatus.REACHED_END
-    nfev, n_steps, n_rejected, t_reached, n_out, settle = 0, 0, 0, 0.0, 0, -1.0
+    part = _Part("dop853", IntegratorStatus.REACHED_END, 0.0, 0, 0, 0, 0, -1.0)
     if options.method in ("auto", "dop853"):
-        steps = StepControl(
-            options.rtol, atol, options.max_step, options.first_step, options.max_steps
+        run = Run(y, float(t_end), t_eval, params, table, *_controls(case, options, scale))
+        done = model.integrate(run, out, step_times)
+        part = _Part(
+            "dop853",
+            done.status,
+            done.t,
+            done.samples,
+            done.nfev,
+            done.accepted,
+            done.rejected,
+            done.settle_time,
         )
-        settle_control = SettleControl(
-            rate_tol, options.settle_hold, options.stop_on_settle, _bounds(case, scale)
-        )
-        run = model.integrate(
-            Run(y, float(t_end), t_eval, params, table, steps, settle_control), out, step_times
-        )
-        outcome, t_reached, n_out = run.status, run.t, run.samples
-        nfev, n_steps, n_rejected, settle = run.nfev, run.accepted, run.rejected, run.settle_time
-    status, message = outcome.result, outcome.message
-    if options.method == "radau" or (options.method == "auto" and outcome.stiff):
-        method = "radau" if options.method == "radau" else "dop853+radau"
-        start = 0.0 if options.method == "radau" else t_reached
+    status, message = part.status.result, part.status.message
+    if options.method == "radau" or (options.method == "auto" and part.status.stiff):
+        method, start = ("radau", 0.0) if options.method == "radau" else ("dop853+radau", part.t)
         y_start = y0 if options.method == "radau" else y
         remaining = t_eval[t_eval > start] if start > 0 else t_eval
         sol = _radau(
@@ -222,25 +201,31 @@ def simulate(
         )
         n_out = len(t_eval) - len(remaining) + sol.y.shape[1]
         out[len(t_eval) - len(remaining) : n_out] = sol.y.T
-        nfev += sol.nfev
-        n_steps += len(sol.t)
         t_reached = float(sol.t[-1]) if sol.t.size else start
         status = RESULTS.successful if sol.success else RESULTS.max_steps_reached
         message = "reached t_end" if sol.success else f"Radau: {sol.message}"
-        if sol.success and outcome.stiff:
+        if sol.success and part.status.stiff:
             message = (
-                f"DOP853 stopped at t = {start:.6g} s ({outcome.message}); Radau went on to t_end"
+                f"DOP853 stopped at t = {start:.6g} s ({part.status.message}); Radau went on "
+                "to t_end"
             )
-    kept = slice(0, n_out)
-    torque = np.full((n_out, 3), np.nan)
-    if n_out:
+        part = part._replace(
+            method=method,
+            t=t_reached,
+            samples=n_out,
+            nfev=part.nfev + sol.nfev,
+            steps=part.steps + len(sol.t),
+        )
+    kept = slice(0, part.samples)
+    torque = np.full((part.samples, 3), np.nan)
+    if part.samples:
         torques = model.torque_samples(t_eval[kept], out[kept], params, table)
         if torques is None:
             failed = IntegratorStatus.SINGULAR_MASS_MATRIX
             status, message = failed.result, failed.message
         else:
             torque = torques
-    settle_time = settle if settle >= 0 else math.nan
+    settle_time = part.settle if part.settle >= 0 else math.nan
     if not math.isnan(settle_time):
         message += f"; settled at t = {settle_time:.6g} s"
     return Trajectory(
@@ -254,14 +239,67 @@ def simulate(
         drive_torque=torque[:, 2],
         status=status,
         message=message,
-        t_final=float(t_reached),
+        t_final=float(part.t),
         settle_time=settle_time,
-        nfev=int(nfev),
-        n_steps=int(n_steps),
-        n_rejected=int(n_rejected),
+        nfev=int(part.nfev),
+        n_steps=int(part.steps),
+        n_rejected=int(part.rejected),
         wall_time=time.perf_counter() - started,
-        method=method,
-        step_times=step_times[: min(n_steps, len(step_times))]
-        if method == "dop853"
+        method=part.method,
+        step_times=step_times[: min(part.steps, len(step_times))]
+        if part.method == "dop853"
         else np.empty(0),
     )
+
+
+class _Part(NamedTuple):
+    """How far a run got, and with which method(s)."""
+
+    method: str
+    status: IntegratorStatus
+    t: float
+    samples: int
+    nfev: int
+    steps: int
+    rejected: int
+    settle: float
+
+
+def _sample_times(t_end: float, t_eval: np.ndarray | None, samples: int) -> np.ndarray:
+    if not (math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} s: must be a finite time > 0")
+    if t_eval is None:
+        if samples < 2:
+            raise ValueError(f"samples = {samples!r}: must be >= 2")
+        t_eval = np.linspace(0.0, t_end, samples)
+    t_eval = np.ascontiguousarray(t_eval, dtype=float)
+    if t_eval.ndim != 1 or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0 or t_eval[-1] > t_end:
+        raise ValueError("t_eval: must be strictly increasing times within [0, t_end]")
+    return t_eval
+
+
+def _initial_vector(
+    case: Case, initial: Mapping[str, float | Sequence[float]] | np.ndarray | None
+) -> np.ndarray:
+    if not isinstance(initial, np.ndarray):
+        return initial_state(case, initial)
+    y0 = np.array(initial, dtype=float)
+    if y0.shape != (2 * (5 + case.n_balls),):
+        raise ValueError(
+            f"initial: state vector of shape {y0.shape}, need ({2 * (5 + case.n_balls)},)"
+        )
+    return y0
+
+
+def _controls(
+    case: Case, options: IntegratorOptions, scale: np.ndarray
+) -> tuple[StepControl, SettleControl]:
+    """The integrator's step control and settle event, from the options and the scales."""
+    size = 5 + case.n_balls
+    atol = options.rtol * options.atol_scale * scale
+    rate_tol = np.concatenate([np.full(size, np.inf), options.settle_rate * scale[size:]])
+    steps = StepControl(options.rtol, atol, options.max_step, options.first_step, options.max_steps)
+    settle = SettleControl(
+        rate_tol, options.settle_hold, options.stop_on_settle, _bounds(case, scale)
+    )
+    return steps, settle
