@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from functools import lru_cache
 from typing import Any, TypeVar
 
 import numba
@@ -24,10 +25,15 @@ __all__ = ["jit"]
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+@lru_cache(maxsize=1)
+def _folder() -> str:
+    return str(writable_cache_dir("numba"))
+
+
 @contextmanager
 def _cache_folder() -> Iterator[None]:
     previous = numba_config.CACHE_DIR
-    numba_config.CACHE_DIR = str(writable_cache_dir("numba"))
+    numba_config.CACHE_DIR = _folder()
     try:
         yield
     finally:
