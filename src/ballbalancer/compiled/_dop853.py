@@ -22,7 +22,7 @@ import numpy as np
 
 from .._status import IntegratorStatus
 from ..case import PARAMETERS
-from ._dynamics import accelerations, new_workspace, rhs
+from ._dynamics import new_workspace, rhs
 from ._integration import Integration
 from ._jit import jit
 from ._kernels import drive_torque
@@ -63,7 +63,7 @@ _ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
 
 
-@jit
+@jit(internal=True)
 def speed_at(t, profile):
     """ω(t) and ω̇(t) of a piecewise-linear :class:`SpeedTable`, constant beyond its ends
     (the same arithmetic as :meth:`ballbalancer.transient.SpeedProfile.speed_and_rate`)."""
@@ -80,26 +80,32 @@ def speed_at(t, profile):
     return speeds[k] + slope * (t - times[k]), slope
 
 
-# Not inlined into its five call sites: that took numba 8 s to compile, for no speed gain.
-@jit
+# Compile time on first use (measured, numba 0.68): the helpers below are compiled once each
+# and called (`internal`: no CPython wrapper); numba's IR inlining copies and re-types a
+# body at every call site, so it is kept for rhs(), inlined at the single call site in
+# _fun (the hot path), and torque_samples() reuses _fun rather than inlining its own copy.
+# _fun into its five call sites took 8 s to compile, for no speed gain.
+@jit(internal=True)
 def _fun(kernels, t, y, local, profile, out, scratch):
-    """dy/dt at t with ω(t) set in ``local`` (the parameters)."""
+    """dy/dt at t into ``out``, with ω(t) set in ``local`` (the parameters); q, u and q̈
+    are left in the first three arrays of ``scratch``."""
     if profile.times.shape[0] == 1:  # constant speed: ω is the profile's, ω̇ = 0
-        local[_OMEGA] = profile.speeds[0]
-        return rhs(kernels, y, local, 0.0, out, scratch)
-    omega, omega_d = speed_at(t, profile)
+        omega, omega_d = profile.speeds[0], 0.0
+    else:
+        omega, omega_d = speed_at(t, profile)
     local[_OMEGA] = omega
-    return rhs(kernels, y, local, omega_d, out, scratch)
+    return rhs(kernels, y, local, omega_d, out, scratch)  # one call site: rhs is inlined
 
 
-@jit(inline=True)
-def _combine(stages, weights, count, h, y, out):
-    """out = y + h Σ_j weights[j] stages[j], j < count (rows contiguous; zero weights skipped:
-    the DOP853 tableau is sparse)."""
+@jit(internal=True)
+def _combine(stages, weights, h, y, out):
+    """out = y + h Σ_j weights[j] stages[j] (rows contiguous).  Zero weights are skipped:
+    the tableau is sparse, and an explicit stage s weighs only the stages before it, so
+    rows not yet computed are never read."""
     size = y.shape[0]
     for i in range(size):
         out[i] = 0.0
-    for j in range(count):
+    for j in range(weights.shape[0]):
         weight = weights[j]
         if weight != 0.0:
             for i in range(size):
@@ -108,7 +114,7 @@ def _combine(stages, weights, count, h, y, out):
         out[i] = y[i] + h * out[i]
 
 
-@jit(inline=True)
+@jit(internal=True)
 def _rms(x, scale):
     total = 0.0
     for i in range(x.shape[0]):
@@ -116,7 +122,7 @@ def _rms(x, scale):
     return np.sqrt(total / x.shape[0])
 
 
-@jit
+@jit(internal=True)
 def _dense_rows(h, y_old, y_new, f_new, stages, dense):
     """Hairer's DOP853 interpolant for a step of length h from its 16 stages: rows of
     ``dense``."""
@@ -132,7 +138,7 @@ def _dense_rows(h, y_old, y_new, f_new, stages, dense):
             dense[3 + r, i] = h * total
 
 
-@jit(inline=True)
+@jit(internal=True)
 def _interpolate(t, t_old, h, y_old, dense, out):
     x = (t - t_old) / h
     rows = dense.shape[0]
@@ -144,7 +150,7 @@ def _interpolate(t, t_old, h, y_old, dense, out):
         out[i] = value + y_old[i]
 
 
-@jit(inline=True)
+@jit(internal=True)
 def _settled(y, rate_tol):
     size = y.shape[0] // 2
     for i in range(size):
@@ -153,7 +159,7 @@ def _settled(y, rate_tol):
     return True
 
 
-@jit(inline=True)
+@jit(internal=True)
 def _segment_end(profile, t, t_end):
     """The next profile breakpoint after t, or t_end: steps end there (ω̇ jumps)."""
     for k in range(profile.times.shape[0]):
@@ -162,7 +168,7 @@ def _segment_end(profile, t, t_end):
     return t_end
 
 
-@jit(inline=True)
+@jit(internal=True)
 def _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
     """DOP853's combined 5th/3rd-order error estimate of the step just taken."""
     size = y.shape[0]
@@ -267,11 +273,11 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
             for i in range(size):
                 stages[0, i] = f[i]
             for s in range(1, _N_STAGES):
-                _combine(stages, _A[s], s, h, y, work)
+                _combine(stages, _A[s], h, y, work)
                 if not _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch):
                     status = IntegratorStatus.SINGULAR_MASS_MATRIX
                     return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
-            _combine(stages, _B, _N_STAGES, h, y, y_new)
+            _combine(stages, _B, h, y, y_new)
             if not _fun(kernels, t_new, y_new, local, profile, f_new, scratch):
                 status = IntegratorStatus.SINGULAR_MASS_MATRIX
                 return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
@@ -296,7 +302,7 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
         accepted += 1
         if sample < n_samples and t_eval[sample] <= t_new:
             for s in range(_N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
-                _combine(stages, _A[s], s, h, y, work)
+                _combine(stages, _A[s], h, y, work)
                 _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch)
             _dense_rows(h, y, y_new, f_new, stages, dense)
             nfev += _N_EXTENDED - _N_STAGES - 1
@@ -333,24 +339,15 @@ def torque_samples(kernels, times, states, p, profile, out):
     """ω, ω̇ and the drive torque (``derive_drive_torque``) at each sample into the rows of
     ``out``; False if the mass matrix is not positive definite at some sample."""
     size = states.shape[1] // 2
-    local = np.empty(p.shape[0])
-    q = np.empty(size)
-    u = np.empty(size)
-    acc = np.empty(size)
-    mass_matrix = np.empty((size, size))
-    forcing = np.empty(size)
-    factor = np.empty((size, size))
+    local = p.copy()
+    scratch = new_workspace(size)
+    q, u, acc = scratch[0], scratch[1], scratch[2]  # what _fun leaves there
+    rates = np.empty(2 * size)
     tau = np.empty(1)
     for k in range(times.shape[0]):
-        omega, omega_d = speed_at(times[k], profile)
-        for i in range(p.shape[0]):
-            local[i] = p[i]
-        local[_OMEGA] = omega
-        for i in range(size):
-            q[i] = states[k, i]
-            u[i] = states[k, size + i]
-        if not accelerations(kernels, q, u, local, omega_d, acc, mass_matrix, forcing, factor):
+        if not _fun(kernels, times[k], states[k], local, profile, rates, scratch):
             return False
+        omega, omega_d = speed_at(times[k], profile)
         drive_torque(kernels, q, u, acc, local, omega_d, tau)
         out[k, 0] = omega
         out[k, 1] = omega_d

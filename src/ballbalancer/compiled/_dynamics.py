@@ -21,7 +21,7 @@ _factor_inline = jit(cholesky_factor.py_func, inline=True)
 _substitute_inline = jit(cholesky_substitute.py_func, inline=True)
 
 
-@jit(inline=True)
+@jit(internal=True)
 def new_workspace(size):
     """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor (all C-contiguous;
     views of one block would be typed non-contiguous by numba and run 1.5x slower)."""

@@ -40,12 +40,21 @@ def _cache_folder() -> Iterator[None]:
         numba_config.CACHE_DIR = previous
 
 
-def jit(function: F | None = None, *, inline: bool = False) -> Any:
-    """Compile ``function`` with numba (nopython, cached, releasing the GIL); ``inline``
-    inlines it into its callers at numba's IR level."""
+def jit(function: F | None = None, *, inline: bool = False, internal: bool = False) -> Any:
+    """Compile ``function`` with numba (nopython, cached, releasing the GIL).
+
+    ``inline`` inlines it into its callers at numba's IR level.  ``internal`` marks a
+    function called only from compiled code: numba builds no CPython wrapper for it (less
+    to compile on first use), and calling it from Python raises numba's error.
+    """
 
     def decorate(func: F) -> Any:
         with _cache_folder():
-            return numba.njit(cache=True, nogil=True, inline="always" if inline else "never")(func)
+            return numba.njit(
+                cache=True,
+                nogil=True,
+                inline="always" if inline else "never",
+                no_cpython_wrapper=internal,
+            )(func)
 
     return decorate if function is None else decorate(function)
