@@ -77,3 +77,40 @@ def kernel_arguments(function, n_balls: int, rng: np.random.Generator) -> tuple[
     names = list(function.__code__.co_varnames[: function.__code__.co_argcount])
     values = [inputs[a] if a in inputs else np.full(outputs[a], np.nan) for a in names]
     return names, values, set(inputs)
+
+
+def random_layout_parameters(rng: np.random.Generator, layout) -> np.ndarray:
+    """Random physical values of every parameter of a layout, in its order: those of
+    :func:`random_parameters`, each further plane like plane 1, couple unbalance of a few
+    hundredths of a radian, 3–8 mm balls, bearings 50–200 mm either side of C, g, φ."""
+    base = dict(zip(PARAMETER_NAMES, random_parameters(rng), strict=True))
+    values = {}
+    for name in layout.parameter_names():
+        if name in base:
+            values[name] = base[name]
+        elif name == "chi":
+            values[name] = rng.uniform(-0.05, 0.05)
+        elif name in ("psi_chi", "phi"):
+            values[name] = rng.uniform(-np.pi, np.pi)
+        elif name == "r" or name.startswith("r_"):
+            values[name] = rng.uniform(3e-3, 8e-3)
+        elif name.startswith("z_brg"):
+            side = -1.0 if int(name[5:]) % 2 else 1.0
+            values[name] = side * rng.uniform(0.05, 0.2)
+        elif name.startswith(("k_brg", "kx_brg", "ky_brg")) or name == "k_z":
+            values[name] = rng.uniform(1e3, 1e5)
+        elif name.startswith("c_brg") or name == "c_z":
+            values[name] = rng.uniform(0.0, 50.0)
+        elif name == "g":
+            values[name] = 9.80665
+        else:  # a further plane's copy of a plane-1 parameter: "theta_2" -> like theta
+            plane_base = name.rsplit("_", 1)[0]
+            values[name] = dict(zip(PARAMETER_NAMES, random_parameters(rng), strict=True))[
+                plane_base
+            ]
+    return np.array([values[name] for name in layout.parameter_names()])
+
+
+def random_layout_state(rng: np.random.Generator, layout) -> tuple[np.ndarray, np.ndarray]:
+    """A generic (q, q̇) of a layout (see :func:`random_state`)."""
+    return random_state(rng, layout.n_balls)

@@ -13,6 +13,12 @@ from ._case import parse_override_value as parse_override_value
 from ._case import reference_case as reference_case
 from ._case import reference_path as reference_path
 from ._errors import CaseError as CaseError
+from ._layout import GRAVITY_DIRECTIONS as GRAVITY_DIRECTIONS
+from ._layout import PLANE_PARAMETERS as PLANE_PARAMETERS
+from ._layout import GravityDirection as GravityDirection
+from ._layout import Layout as Layout
+from ._layout import as_layout as as_layout
+from ._layout import plane_symbol as plane_symbol
 from ._registry import PARAMETER_NAMES as PARAMETER_NAMES
 from ._registry import Bounds as Bounds
 from ._registry import Parameter as Parameter
@@ -35,6 +41,8 @@ __all__ = [
     "DIMENSIONS",
     "FRAMES",
     "FRAME_EXPLANATION",
+    "GRAVITY_DIRECTIONS",
+    "PLANE_PARAMETERS",
     "PARAMETERS",
     "PARAMETER_NAMES",
     "SECTIONS",
@@ -42,17 +50,21 @@ __all__ = [
     "Bounds",
     "Case",
     "CaseError",
+    "GravityDirection",
+    "Layout",
     "Operation",
     "Parameter",
     "Rotor",
     "Support",
     "TorsionalDampingFrame",
     "apply_overrides",
+    "as_layout",
     "check_frame",
     "flatten",
     "load_case",
     "parameter",
     "parse_override_value",
+    "plane_symbol",
     "reference_case",
     "reference_path",
     "to_si",

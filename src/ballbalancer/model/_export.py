@@ -16,7 +16,7 @@ from typing import Any, Literal
 
 import sympy as sp
 
-from ..case import PARAMETER_NAMES, TorsionalDampingFrame
+from ..case import Layout, TorsionalDampingFrame
 from ._lagrange import derive_lagrange
 from ._newton_euler import derive_newton_euler
 from ._symbolic import Route, SymbolicModel, steady
@@ -34,7 +34,7 @@ SIGN_CONVENTION = (
 
 
 def derive(
-    n_balls: int,
+    n_balls: int | Layout,
     *,
     route: Route = "lagrange",
     torsional_damping_frame: TorsionalDampingFrame = "rotating",
@@ -44,12 +44,14 @@ def derive(
     Parameters
     ----------
     n_balls
-        Number of balls, n >= 1.
+        Number of balls, n >= 1, of the paper's one-plane layout; or a
+        :class:`~ballbalancer.case.Layout` (several planes, bearings, options).
     route
         ``"lagrange"`` (Euler–Lagrange, Appendix 13a–f) or ``"newton-euler"`` (3D
         Newton–Euler, Eqs. 8–27, and its d'Alembert form away from equilibrium).
     torsional_damping_frame
-        ``"rotating"`` (paper: c_T on γ̇) or ``"stationary"`` (dampers fixed to the frame).
+        ``"rotating"`` (paper: c_T on γ̇) or ``"stationary"`` (dampers fixed to the frame),
+        for a number of balls (a layout names its own).
 
     Examples
     --------
@@ -78,7 +80,8 @@ def model_to_json(model: SymbolicModel) -> dict[str, Any]:
         "sign_convention": SIGN_CONVENTION,
         "coordinates": [q.name for q in s.q],
         "rates": [u.name for u in s.u],
-        "parameters": list(PARAMETER_NAMES),
+        "layout": s.layout.key,
+        "parameters": [p.name for p in s.params],
         "equilibrium_equations": [sp.sstr(e) for e in model.equilibrium.equations],
         "mass_matrix": [
             [sp.sstr(model.mass_matrix[i, j]) for j in range(model.mass_matrix.cols)]
@@ -94,7 +97,7 @@ def _header(model: SymbolicModel) -> list[str]:
         f"ballbalancer model: n = {s.n_balls} balls, route = {model.route}, "
         f"torsional damping frame = {model.torsional_damping_frame}",
         f"coordinates q = ({', '.join(q.name for q in s.q)})",
-        f"parameters = ({', '.join(PARAMETER_NAMES)})",
+        f"parameters = ({', '.join(p.name for p in s.params)})",
         "sign: " + SIGN_CONVENTION,
     ]
 

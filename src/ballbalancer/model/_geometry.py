@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from ..case import PARAMETER_NAMES
+from ..case import PARAMETER_NAMES, plane_symbol
 from . import _kinematics as kin
 from ._symbols import Symbols, symbols_for
 
@@ -28,10 +28,15 @@ __all__ = ["characteristic_distance", "characteristic_terms"]
 
 
 def characteristic_terms(s: Symbols, i: int) -> tuple[sp.Expr, sp.Expr]:
-    """``(Δ_i·(L_1i × L_2), ‖L_1i × L_2‖²)`` for ball ``i`` (0-based), any track placement."""
-    p = s.p
+    """``(Δ_i·(L_1i × L_2), ‖L_1i × L_2‖²)`` for ball ``i`` (0-based, all planes in
+    coordinate order), any track placement; ``L_2`` is the axis of the ball's own track."""
     x, y, z, g1, g2 = s.q[:5]
     beta = s.betas[i]
+    plane = s.layout.plane_of_ball()[i]
+
+    def p(base: str) -> sp.Symbol:
+        return s.p(plane_symbol(base, plane))
+
     offset = sp.Matrix([p("e_x"), p("e_y"), p("e_z")])
     centroid = sp.Matrix([x, y, z])
     r_obi = kin.ball_position(centroid, g1, g2, p("theta"), offset, p("R"), beta)

@@ -30,9 +30,13 @@ __all__ = [
     "T3",
     "T_omega",
     "absolute_velocity",
+    "axis_rotation",
+    "bearing_point",
     "body_to_rotating",
     "ball_position",
     "ball_position_track",
+    "central_inertia",
+    "gravity_vector",
     "mass_centre_position",
     "mass_centre_position_body",
     "rate",
@@ -40,6 +44,7 @@ __all__ = [
     "rotor_axis",
     "track_axis",
     "track_centre",
+    "track_normal_body",
 ]
 
 
@@ -149,3 +154,56 @@ def absolute_velocity(
 ) -> sp.Matrix:
     """``v = ṙ + Ω_o × r``: absolute velocity, in ``<xyz>_o`` components, of a point at r(q)."""
     return rate(position, q, u) + sp.Matrix([0, 0, omega]).cross(position)
+
+
+# --- beyond the paper ---------------------------------------------------------------------
+
+
+def axis_rotation(axis: sp.Matrix, angle: sp.Expr) -> sp.Matrix:
+    """The active rotation by ``angle`` about the unit vector ``axis`` (Rodrigues' formula:
+    ``cos χ I + sin χ [a]× + (1 − cos χ) a aᵀ``)."""
+    cross = sp.Matrix([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    c, s = sp.cos(angle), sp.sin(angle)
+    return c * sp.eye(3) + s * cross + (1 - c) * axis * axis.T
+
+
+def central_inertia(
+    j_t: sp.Expr, j_p: sp.Expr, chi: sp.Expr | None = None, psi_chi: sp.Expr | None = None
+) -> sp.Matrix:
+    """The rotor's central inertia tensor about G in the body frame ``<x''y''z''>_c``.
+
+    Couple unbalance: the principal axes are turned by χ about the body axis
+    ``(cos ψ_χ, sin ψ_χ, 0)``, so ``J = Rot · diag(J_T, J_T, J_p) · Rotᵀ``.  Without χ it is
+    the paper's ``diag(J_T, J_T, J_p)`` (Eq. 16).
+    """
+    principal = sp.diag(j_t, j_t, j_p)
+    if chi is None:
+        return principal
+    turn = axis_rotation(sp.Matrix([sp.cos(psi_chi), sp.sin(psi_chi), 0]), chi)
+    return turn * principal * turn.T
+
+
+def track_normal_body(theta: sp.Expr) -> sp.Matrix:
+    """The unit normal z''' of the track plane in the body frame, ``T3⁻¹ [0, 0, 1]ᵀ``."""
+    return T3(theta).T * sp.Matrix([0, 0, 1])
+
+
+def bearing_point(
+    centroid: sp.Matrix, gamma1: sp.Expr, gamma2: sp.Expr, station: sp.Expr
+) -> sp.Matrix:
+    """The rotor point at axial station ``z_b`` on its axis: ``P_b = C + z_b n``."""
+    return centroid + station * rotor_axis(gamma1, gamma2)
+
+
+def gravity_vector(direction: str, g: sp.Expr, phi: sp.Expr | None) -> sp.Matrix:
+    """Gravitational acceleration in ``<xyz>_o`` components.
+
+    ``"-spin"``: ``−g k`` (opposite to the spin vector, a vertical rotor; the same in every
+    frame).  ``"transverse"``: ``−g`` along the fixed Y axis, ``T_ω(φ) [0, −g, 0]ᵀ`` with
+    φ = ω t: it turns backwards in the rotating frame (time-periodic).
+    """
+    if direction == "-spin":
+        return sp.Matrix([0, 0, -g])
+    if direction == "transverse" and phi is not None:
+        return T_omega(phi) * sp.Matrix([0, -g, 0])
+    raise ValueError(f"gravity direction {direction!r}: must be '-spin' or 'transverse' (with φ)")

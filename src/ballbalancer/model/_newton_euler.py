@@ -34,7 +34,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..case import TorsionalDampingFrame, check_frame
+from ..case import GravityDirection, Layout, TorsionalDampingFrame, check_frame
 from . import _kinematics as kin
 from ._symbolic import (
     GENERIC_BALL,
@@ -43,6 +43,9 @@ from ._symbolic import (
     EquilibriumEquations,
     SymbolicModel,
     assemble,
+    ball_rolling,
+    generic_ball_layout,
+    steady,
 )
 from ._symbols import Symbols, symbols_for
 
@@ -162,45 +165,100 @@ def _particle_inertia(
     return [mass * acceleration.dot(sp.diff(velocity, uj)) for uj in u]
 
 
-def _rotor_residual(s: Symbols, frame: TorsionalDampingFrame) -> sp.Matrix:
+def _support_forces(s: Symbols) -> sp.Expr:
+    """Σ over the supports of F · ∂v/∂q̇_j, for each j of the rotor (a 5-vector)."""
+    layout = s.layout
+    p = s.p
+    q, u = s.q[:5], s.u[:5]
+    x, y, z, g1, g2 = q
+    omega = p("omega")
+    centroid = sp.Matrix([x, y, z])
+    v_c = kin.absolute_velocity(centroid, q, u, omega)
+    if not layout.bearings:
+        support = -p("k") * centroid - p("c") * v_c  # Eqs. (10)-(11) off equilibrium
+        if layout.torsional_damping_frame == "stationary":
+            axis = kin.rotor_axis(g1, g2)
+            damper = -p("c_T") * axis.cross(kin.absolute_velocity(axis, q, u, omega))
+        else:
+            damper = sp.zeros(3, 1)
+        spin = kin.rotor_angular_velocity_body(omega, g1, g2, u[3], u[4])
+        spin_rotating = kin.body_to_rotating(g1, g2) * spin
+        rotating = layout.torsional_damping_frame == "rotating"
+        active = []
+        for j, uj in enumerate(u):
+            total = support.dot(sp.diff(v_c, uj)) + damper.dot(sp.diff(spin_rotating, uj))
+            if j >= 3:  # torsional spring, and the paper's damper on the rates γ̇
+                total += -p("k_T") * q[j] - (p("c_T") * uj if rotating else 0)
+            active.append(total)
+        return sp.Matrix(active)
+    axial = sp.Matrix([0, 0, -p("k_z") * z - p("c_z") * u[2]])
+    active = sp.Matrix([axial.dot(sp.diff(v_c, uj)) for uj in u])
+    for b in range(1, layout.bearings + 1):
+        point = kin.bearing_point(centroid, g1, g2, p(f"z_brg{b}"))
+        velocity = kin.absolute_velocity(point, q, u, omega)
+        if layout.anisotropic:  # springs along the fixed X, Y axes, forces turned back
+            phi = p("phi")
+            fixed = kin.T_omega(phi).T * sp.Matrix([point[0], point[1], 0])
+            spring_fixed = sp.Matrix([-p(f"kx_brg{b}") * fixed[0], -p(f"ky_brg{b}") * fixed[1], 0])
+            spring = kin.T_omega(phi) * spring_fixed
+        else:
+            spring = -p(f"k_brg{b}") * sp.Matrix([point[0], point[1], 0])
+        force = spring - p(f"c_brg{b}") * sp.Matrix([velocity[0], velocity[1], 0])
+        active += sp.Matrix([force.dot(sp.diff(velocity, uj)) for uj in u])
+    return active
+
+
+def _gravity_force(s: Symbols, mass: sp.Expr) -> sp.Matrix:
+    layout = s.layout
+    if layout.gravity == "none":
+        return sp.zeros(3, 1)
+    phi = s.p("phi") if layout.periodic else None
+    return mass * kin.gravity_vector(layout.gravity, s.p("g"), phi)
+
+
+def _rotor_residual(s: Symbols) -> sp.Matrix:
     p = s.p
     q, u, a = s.q[:5], s.u[:5], s.a[:5]
     x, y, z, g1, g2 = q
     omega = p("omega")
-    centroid = sp.Matrix([x, y, z])
-    r_g = kin.mass_centre_position(centroid, g1, g2, p("eps"), p("psi"))
+    r_g = kin.mass_centre_position(sp.Matrix([x, y, z]), g1, g2, p("eps"), p("psi"))
     inertia = _particle_inertia(p("m"), r_g, q, u, a, s)
     spin = kin.rotor_angular_velocity_body(omega, g1, g2, u[3], u[4])  # Eq. (15) + tilt rates
-    tensor = sp.diag(p("J_T"), p("J_T"), p("J_p"))
+    couple = (p("chi"), p("psi_chi")) if s.layout.couple else (None, None)
+    tensor = kin.central_inertia(p("J_T"), p("J_p"), *couple)
     euler = tensor * _total_rate(spin, q, u, a, s) + spin.cross(tensor * spin)  # cf. Eq. (16)
-    v_c = kin.absolute_velocity(centroid, q, u, omega)
-    support = -p("k") * centroid - p("c") * v_c  # Eqs. (10)-(11) off equilibrium
-    if frame == "stationary":
-        axis = kin.rotor_axis(g1, g2)
-        damper = -p("c_T") * axis.cross(kin.absolute_velocity(axis, q, u, omega))
-    else:
-        damper = sp.zeros(3, 1)
-    spin_rotating = kin.body_to_rotating(g1, g2) * spin
+    active = _support_forces(s)
+    weight = _gravity_force(s, p("m"))
+    v_g = kin.absolute_velocity(r_g, q, u, omega)
     residual = []
     for j, uj in enumerate(u):
-        partial_w = sp.diff(spin, uj)
-        active = support.dot(sp.diff(v_c, uj)) + damper.dot(sp.diff(spin_rotating, uj))
-        if j >= 3:  # torsional spring, and the paper's damper on the rates γ̇
-            active += -p("k_T") * q[j] - (p("c_T") * uj if frame == "rotating" else 0)
-        residual.append(inertia[j] + euler.dot(partial_w) - active)
+        applied = active[j] + weight.dot(sp.diff(v_g, uj))
+        residual.append(inertia[j] + euler.dot(sp.diff(spin, uj)) - applied)
     return sp.Matrix(residual)
 
 
-def _ball_residual(s: Symbols) -> sp.Matrix:
+def _ball_residual(s: Symbols, rolling: bool) -> sp.Matrix:
     p = s.p
     q = (*s.q[:5], GENERIC_BALL)
     u = (*s.u[:5], GENERIC_BALL_RATE)
     a = (*s.a[:5], GENERIC_BALL_ACCELERATION)
     x, y, z, g1, g2 = s.q[:5]
+    omega = p("omega")
     offset = sp.Matrix([p("e_x"), p("e_y"), p("e_z")])
     r_b = kin.ball_position(sp.Matrix([x, y, z]), g1, g2, p("theta"), offset, p("R"), GENERIC_BALL)
     inertia = _particle_inertia(p("m_b"), r_b, q, u, a, s)
     inertia[5] += p("c_b") * GENERIC_BALL_RATE  # track friction acts on the relative motion only
+    weight = _gravity_force(s, p("m_b"))
+    v_b = kin.absolute_velocity(r_b, q, u, omega)
+    for j, uj in enumerate(u):
+        inertia[j] -= weight.dot(sp.diff(v_b, uj))
+    if rolling:  # a uniform sphere: Euler's equations are I α, α in body components
+        spin = kin.rotor_angular_velocity_body(omega, g1, g2, s.u[3], s.u[4])
+        ball_spin = spin - p("R") / p("r") * GENERIC_BALL_RATE * kin.track_normal_body(p("theta"))
+        alpha = _total_rate(ball_spin, q, u, a, s) + spin.cross(ball_spin)
+        moment = sp.Rational(2, 5) * p("m_b") * p("r") ** 2
+        for j, uj in enumerate(u):
+            inertia[j] += moment * alpha.dot(sp.diff(ball_spin, uj))
     return sp.Matrix(inertia)
 
 
@@ -211,11 +269,12 @@ def _mass_and_forcing(residual: sp.Matrix, a: tuple[sp.Symbol, ...]) -> tuple[sp
 
 @lru_cache(maxsize=32)
 def derive_newton_euler(
-    n_balls: int, torsional_damping_frame: TorsionalDampingFrame = "rotating"
+    layout: Layout | int, torsional_damping_frame: TorsionalDampingFrame = "rotating"
 ) -> SymbolicModel:
     """Full equations of motion ``M q̈ = f`` by Newton–Euler (d'Alembert, Kane's projection).
 
-    Its ``equilibrium`` is the paper's route, Eqs. (8)–(27) (:func:`newton_euler_equilibrium`).
+    For the paper's layouts its ``equilibrium`` is the paper's route, Eqs. (8)–(27)
+    (:func:`newton_euler_equilibrium`); for the others it is ``−f`` at rest.
 
     Examples
     --------
@@ -224,15 +283,29 @@ def derive_newton_euler(
     ('newton-euler', (6, 6))
     """
     check_frame(torsional_damping_frame)
-    s = symbols_for(n_balls)
-    rotor = _mass_and_forcing(_rotor_residual(s, torsional_damping_frame), s.a[:5])
-    ball = _mass_and_forcing(_ball_residual(s), (*s.a[:5], GENERIC_BALL_ACCELERATION))
-    mass, forcing = assemble(s, rotor, ball)
+    s = symbols_for(layout, torsional_damping_frame)
+    rotor = _mass_and_forcing(_rotor_residual(s), s.a[:5])
+    accelerations = (*s.a[:5], GENERIC_BALL_ACCELERATION)
+    balls = [
+        _generic_ball_residual(rolling, s.layout.gravity) for rolling in ball_rolling(s.layout)
+    ]
+    mass, forcing = assemble(s, rotor, [_mass_and_forcing(b, accelerations) for b in balls])
+    frame = s.layout.torsional_damping_frame
+    if s.layout.is_single and s.n_balls:
+        equilibrium = newton_euler_equilibrium(s.n_balls, frame)
+    else:
+        steady_equations = tuple(-steady(fj, s) for fj in forcing)
+        equilibrium = EquilibriumEquations(s, "newton-euler", frame, steady_equations)
     return SymbolicModel(
         symbols=s,
         route="newton-euler",
-        torsional_damping_frame=torsional_damping_frame,
+        torsional_damping_frame=frame,
         mass_matrix=sp.ImmutableMatrix(mass),
         forcing=sp.ImmutableMatrix(forcing),
-        equilibrium=newton_euler_equilibrium(n_balls, torsional_damping_frame),
+        equilibrium=equilibrium,
     )
+
+
+@lru_cache(maxsize=16)
+def _generic_ball_residual(rolling: bool, gravity: GravityDirection) -> sp.Matrix:
+    return _ball_residual(symbols_for(generic_ball_layout(rolling, gravity)), rolling)

@@ -7,8 +7,8 @@ from typing import Literal
 
 import sympy as sp
 
-from ..case import TorsionalDampingFrame
-from ._symbols import Symbols
+from ..case import PLANE_PARAMETERS, GravityDirection, Layout, TorsionalDampingFrame, plane_symbol
+from ._symbols import Symbols, real
 
 __all__ = [
     "Energies",
@@ -16,6 +16,9 @@ __all__ = [
     "Route",
     "SymbolicModel",
     "assemble",
+    "ball_rolling",
+    "generic_ball_layout",
+    "rename_generic_ball",
     "steady",
 ]
 
@@ -33,7 +36,7 @@ class EquilibriumEquations:
 
     symbols: Symbols
     route: Route
-    torsional_damping_frame: TorsionalDampingFrame
+    torsional_damping_frame: TorsionalDampingFrame | None
     equations: tuple[sp.Expr, ...]
 
     def __post_init__(self) -> None:
@@ -65,8 +68,9 @@ class SymbolicModel:
         ``"lagrange"`` (Euler–Lagrange) or ``"newton-euler"`` (d'Alembert–Newton–Euler
         projected on the partial velocities).
     torsional_damping_frame
-        ``"rotating"`` (the paper's: c_T on the rotating-frame rates γ̇) or ``"stationary"``
-        (dampers fixed to the frame, acting on the absolute rate of the rotor axis).
+        With the paper's centroid supports: ``"rotating"`` (the paper's: c_T on the
+        rotating-frame rates γ̇) or ``"stationary"`` (dampers fixed to the frame, acting on
+        the absolute rate of the rotor axis); None with bearings.
     mass_matrix
         ``M(q)``, symmetric positive definite, (5+n)×(5+n).
     forcing
@@ -81,7 +85,7 @@ class SymbolicModel:
 
     symbols: Symbols
     route: Route
-    torsional_damping_frame: TorsionalDampingFrame
+    torsional_damping_frame: TorsionalDampingFrame | None
     mass_matrix: sp.ImmutableMatrix
     forcing: sp.ImmutableMatrix
     equilibrium: EquilibriumEquations
@@ -90,6 +94,10 @@ class SymbolicModel:
     @property
     def n_balls(self) -> int:
         return self.symbols.n_balls
+
+    @property
+    def layout(self) -> Layout:
+        return self.symbols.layout
 
 
 def steady(expr: sp.Expr, s: Symbols) -> sp.Expr:
@@ -102,22 +110,34 @@ GENERIC_BALL_RATE = sp.Symbol("beta_d", real=True)
 GENERIC_BALL_ACCELERATION = sp.Symbol("beta_dd", real=True)
 
 
+def generic_ball_layout(rolling: bool, gravity: GravityDirection) -> Layout:
+    """A layout whose symbols include those of one generic ball of plane 1 with these
+    options (its ``r``, ``g``, ``phi``)."""
+    return Layout((1,), "rotating", gravity=gravity, rolling=(rolling,))
+
+
+def ball_rolling(layout: Layout) -> tuple[bool, ...]:
+    """Whether each ball, in coordinate order, rolls."""
+    return tuple(layout.rolling[j] for j in layout.plane_of_ball())
+
+
 def assemble(
     s: Symbols,
     rotor: tuple[sp.Matrix, sp.Matrix],
-    ball: tuple[sp.Matrix, sp.Matrix],
+    balls: list[tuple[sp.Matrix, sp.Matrix]],
 ) -> tuple[sp.Matrix, sp.Matrix]:
-    """Global ``M, f`` from the rotor's 5×5 part and one generic ball's 6×6 part.
+    """Global ``M, f`` from the rotor's 5×5 part and each ball's generic 6×6 part.
 
     The generic ball's local index 5 (``beta``) maps to global 5+i; indices 0..4 (the
-    rotor's coordinates) are shared by all balls.
+    rotor's coordinates) are shared by all balls.  Its plane-1 parameters become those of
+    the ball's plane (:func:`rename_generic_ball`).
     """
     size = 5 + s.n_balls
     mass = sp.zeros(size, size)
     forcing = sp.zeros(size, 1)
     mass[:5, :5] = rotor[0]
     forcing[:5, 0] = rotor[1]
-    for i in range(s.n_balls):
+    for i, ball in enumerate(balls):
         rename = rename_generic_ball(s, i)
         index = [0, 1, 2, 3, 4, 5 + i]
         for a in range(6):
@@ -128,9 +148,15 @@ def assemble(
 
 
 def rename_generic_ball(s: Symbols, i: int) -> dict[sp.Symbol, sp.Symbol]:
-    """Substitution taking the generic ball's symbols to ball ``i`` (0-based)."""
-    return {
+    """Substitution taking the generic ball's symbols to ball ``i`` (0-based): its angle,
+    rate and acceleration, and the parameters of its plane."""
+    rename = {
         GENERIC_BALL: s.q[5 + i],
         GENERIC_BALL_RATE: s.u[5 + i],
         GENERIC_BALL_ACCELERATION: s.a[5 + i],
     }
+    plane = s.layout.plane_of_ball()[i]
+    if plane:
+        for base in (*PLANE_PARAMETERS, "r"):
+            rename[real(base)] = real(plane_symbol(base, plane))
+    return rename

@@ -1,10 +1,12 @@
 """Symbols of the model: coordinates, rates, accelerations and parameters, in a fixed order.
 
 The names are a contract (``ballbalancer derive --format json``): coordinates
-``x_c, y_c, z_c, gamma1, gamma2, beta1..betaN``, rates with the suffix ``_d``, accelerations
-with ``_dd``, and the parameters ``m, eps, psi, m_b, R, k, c, k_T, c_T, c_b, J_T, J_p, theta,
-omega, e_z, e_x, e_y``.  ``omega_d`` (the spin acceleration dω/dt) is an extra input that is
-zero at constant speed.
+``x_c, y_c, z_c, gamma1, gamma2`` and the ball angles (``beta1..betaN`` for one plane,
+``beta<j>_<i>`` for several), rates with the suffix ``_d``, accelerations with ``_dd``, and
+the parameters in the order :meth:`~ballbalancer.case.Layout.parameter_names` gives —
+``m, eps, psi, m_b, R, k, c, k_T, c_T, c_b, J_T, J_p, theta, omega, e_z, e_x, e_y`` first,
+then the options'.  ``omega_d`` (the spin acceleration dω/dt) is an extra input that is zero
+at constant speed.
 """
 
 from __future__ import annotations
@@ -13,29 +15,34 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-__all__ = ["PARAMETER_NAMES", "Symbols", "symbols_for"]
+from ..case import Layout, TorsionalDampingFrame, as_layout
 
-from .._names import coordinate_names
-from ..case import PARAMETER_NAMES
+__all__ = ["Symbols", "real", "symbols_for"]
 
 
-def _real(name: str) -> sp.Symbol:
+def real(name: str) -> sp.Symbol:
+    """The model's symbol called ``name`` (every symbol of the model is real)."""
     return sp.Symbol(name, real=True)
 
 
 @dataclass(frozen=True)
 class Symbols:
-    """Ordered sympy symbols of a model with ``n_balls`` balls.
+    """Ordered sympy symbols of a model of one :class:`~ballbalancer.case.Layout`.
 
-    ``q`` = (x_c, y_c, z_c, γ1, γ2, β_1..β_n), ``u`` = dq/dt, ``a`` = d²q/dt².
+    ``q`` = (x_c, y_c, z_c, γ1, γ2, β…), ``u`` = dq/dt, ``a`` = d²q/dt².
     """
 
-    n_balls: int
+    layout: Layout
     q: tuple[sp.Symbol, ...]
     u: tuple[sp.Symbol, ...]
     a: tuple[sp.Symbol, ...]
     params: tuple[sp.Symbol, ...]
     omega_d: sp.Symbol
+
+    @property
+    def n_balls(self) -> int:
+        """All balls, every plane."""
+        return self.layout.n_balls
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -46,20 +53,26 @@ class Symbols:
         return self.q[5:]
 
     def p(self, name: str) -> sp.Symbol:
-        """The parameter symbol called ``name`` (one of :data:`PARAMETER_NAMES`)."""
-        return self.params[PARAMETER_NAMES.index(name)]
+        """The parameter symbol called ``name`` (one of the layout's parameter names)."""
+        symbol = real(name)
+        if symbol not in self.params:
+            raise KeyError(f"{name!r} is not a parameter of layout {self.layout.key}")
+        return symbol
 
 
-def symbols_for(n_balls: int) -> Symbols:
-    """Symbols of the model with ``n_balls`` balls (``n_balls >= 1``)."""
-    if not isinstance(n_balls, int) or isinstance(n_balls, bool) or n_balls < 1:
-        raise ValueError(f"n_balls = {n_balls!r}: must be a whole number >= 1")
-    names = coordinate_names(n_balls)
+def symbols_for(
+    layout: Layout | int, torsional_damping_frame: TorsionalDampingFrame = "rotating"
+) -> Symbols:
+    """Symbols of a layout (an int n: the paper's one-plane layout of n >= 1 balls)."""
+    if isinstance(layout, int) and not isinstance(layout, bool) and layout < 1:
+        raise ValueError(f"n_balls = {layout!r}: must be a whole number >= 1")
+    layout = as_layout(layout, torsional_damping_frame)
+    names = layout.coordinate_names()
     return Symbols(
-        n_balls=n_balls,
-        q=tuple(_real(s) for s in names),
-        u=tuple(_real(f"{s}_d") for s in names),
-        a=tuple(_real(f"{s}_dd") for s in names),
-        params=tuple(_real(s) for s in PARAMETER_NAMES),
-        omega_d=_real("omega_d"),
+        layout=layout,
+        q=tuple(real(s) for s in names),
+        u=tuple(real(f"{s}_d") for s in names),
+        a=tuple(real(f"{s}_dd") for s in names),
+        params=tuple(real(s) for s in layout.parameter_names()),
+        omega_d=real("omega_d"),
     )
