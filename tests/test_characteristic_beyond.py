@@ -53,11 +53,18 @@ def test_characteristic_holds_without_gravity(name: str) -> None:
     found = find_equilibria(case)
     assert len(found) >= 2
     radius = max(plane.track_radius for plane in case.planes)
+    checked = 0
     for eq in found.equilibria:
+        # d_i = 0 comes from ball i's own steady equation: a ball pressed by a touching
+        # neighbour (a chain of rolling balls) carries a contact force there instead
+        if eq.contacts:
+            continue
+        checked += 1
         assert np.abs(eq.d).max() < 1e-9 * radius  # the solver's d_i
         for j in range(len(case.planes)):  # and the 3D view's, from numpy geometry
             distances = characteristic_geometry(case, eq.coordinates, j)["distances"]
             assert np.abs(distances).max() < 1e-9 * radius
+    assert checked >= 2
 
 
 def _tangential_share(case: Case, q: np.ndarray) -> np.ndarray:

@@ -23,6 +23,7 @@ class RESULTS(enum.Enum):
     max_steps_reached = "the maximum number of steps was reached"
     blow_up = "the solution grew without bound"
     interrupted = "interrupted by the user"
+    contact_failed = "the ball contact problem had no solution at a state reached"
     time_periodic = (
         "no steady states: the equations depend on the spin angle (anisotropic bearings or "
         "transverse gravity), so the motion settles, at best, on periodic orbits"
@@ -69,6 +70,7 @@ class IntegratorStatus(_Code):
     MAX_STEPS = 3
     BLOW_UP = 4
     SINGULAR_MASS_MATRIX = 5
+    CONTACT_FAILED = 6
 
     @property
     def result(self) -> RESULTS:
@@ -79,6 +81,8 @@ class IntegratorStatus(_Code):
             return RESULTS.blow_up
         if self == IntegratorStatus.SINGULAR_MASS_MATRIX:
             return RESULTS.singular_mass_matrix
+        if self == IntegratorStatus.CONTACT_FAILED:
+            return RESULTS.contact_failed
         return RESULTS.max_steps_reached
 
     @property
@@ -110,5 +114,9 @@ _MEANINGS: dict[str, dict[str, str]] = {
             "the solution left its bounds (|x|, |y|, |z| > 1000 L, |γ| > π/2, or not finite)"
         ),
         "SINGULAR_MASS_MATRIX": "the mass matrix is not positive definite",
+        "CONTACT_FAILED": (
+            "a ball contact problem (a linear complementarity problem) had no solution, or "
+            "a sequence of impacts did not end"
+        ),
     },
 }

@@ -7,6 +7,11 @@ from ._branches import Bifurcation as Bifurcation
 from ._branches import Branch as Branch
 from ._branches import BranchSet as BranchSet
 from ._branches import ContinuationOptions as ContinuationOptions
+from ._contact import CONTACT_EVENTS as CONTACT_EVENTS
+from ._contact import ContactPairs as ContactPairs
+from ._contact import contact_pairs as contact_pairs
+from ._contact import contact_set as contact_set
+from ._contact import has_contact as has_contact
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index
 from ._equilibria import canonical_states as canonical_states

@@ -35,6 +35,8 @@ import numpy as np
 from .._status import RESULTS, NewtonStatus
 from ..case import Case
 from ..compiled import CompiledModel, NewtonSettings, compile_model
+from ._contact import has_contact
+from ._contact_equilibria import contact_states, free_state_gaps
 from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
 from ._scales import Scales, scales_of
 from ._stability import classify
@@ -159,6 +161,41 @@ def _describe_all(
     return found
 
 
+def _with_contact(
+    found: list[Equilibrium],
+    case: Case,
+    model: CompiledModel,
+    params: np.ndarray,
+    scales: Scales,
+    options: SearchOptions,
+) -> tuple[list[Equilibrium], int, bool]:
+    """The point-mass equilibria whose balls do not overlap (no contact force), and every
+    chain equilibrium (:func:`._contact_equilibria.contact_states`)."""
+    free = [
+        replace(e, contacts=(), contact_forces=np.zeros(0))
+        for e in found
+        if free_state_gaps(case, e.coordinates).min(initial=math.inf) >= -1e-9
+    ]
+    states, starts, cut_short = contact_states(
+        case, model, params, scales, options.tolerance, options.max_iterations, options.max_tilt
+    )
+    roots = [(s.coordinates, s.basin_starts) for s in states]
+    chained = [
+        replace(
+            e,
+            stability=s.stability,
+            residual=s.residual,
+            degenerate=s.degenerate,
+            contacts=s.contacts,
+            contact_forces=s.contact_forces,
+        )
+        for e, s in zip(
+            _describe_all(roots, model, params, case, scales, options), states, strict=True
+        )
+    ]
+    return free + _merge_families(chained, scales), starts, cut_short
+
+
 def balance_stations(case: Case) -> tuple[float, ...]:
     """Axial stations (from C) whose whirl decides ``balanced``: C for the paper's layouts;
     with several planes or couple unbalance also every plane's station, so a state with the
@@ -250,6 +287,10 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     roots = canonical_states(states[converged & inside], layout.planes)
     found = _describe_all(cluster_roots(roots, scales), model, params, case, scales, options)
     found = _merge_families(found, scales)
+    cut_short = False
+    if has_contact(case):  # balls that touch: drop overlapping states, add the chains
+        found, chain_starts, cut_short = _with_contact(found, case, model, params, scales, options)
+        count += chain_starts
     found.sort(key=lambda e: (_ORDER[e.stability.label], e.whirl_radius, tuple(e.beta)))
     n_converged = int(converged.sum())
     n_outside = int((converged & ~inside).sum())
@@ -269,6 +310,12 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
             f"{n_failed} starts did not converge, {n_outside} converged outside |γ| ≤ "
             f"{options.max_tilt:.3g} rad"
         )
+        if has_contact(case):
+            n_chains = sum(bool(e.contacts) for e in found)
+            message += f"; {n_chains} with touching balls (chains)"
+        if cut_short:
+            status = RESULTS.partial
+            message += "; too many chain configurations: only the first were searched"
     return EquilibriumSet(
         case=case,
         options=options,

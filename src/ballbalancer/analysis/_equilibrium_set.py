@@ -94,6 +94,10 @@ class Equilibrium(ReadOnlyArrays):
     ``degenerate``: the Jacobian of the equations is singular here (a fold, a capacity
     limit, or a continuum of equilibria — ``family_size`` > 1 counts distinct points of one
     found with the same rotor state).  ``d``: the characteristic distance of every ball.
+    With ball contact (a ``ball_radius``): ``contacts``, the touching neighbour pairs
+    ``((plane, ball), (plane, ball))`` (1-based labels of ``coordinates``), and
+    ``contact_forces``, their normal forces (N, ≥ 0); the stability is then that of the
+    chains held rigid.  Both None without contact.
     """
 
     coordinates: np.ndarray
@@ -107,6 +111,8 @@ class Equilibrium(ReadOnlyArrays):
     basin_starts: int
     family_size: int = 1
     planes: tuple[int, ...] | None = None
+    contacts: tuple[tuple[tuple[int, int], tuple[int, int]], ...] | None = None
+    contact_forces: np.ndarray | None = None
 
     @property
     def beta(self) -> np.ndarray:
@@ -157,6 +163,9 @@ class Equilibrium(ReadOnlyArrays):
             "family_size": self.family_size,
             "basin_starts": self.basin_starts,
         }
+        if self.contacts is not None and self.contact_forces is not None:
+            out["contacts"] = [[list(a), list(b)] for a, b in self.contacts]
+            out["contact_forces"] = [float(f) for f in self.contact_forces]
         return out
 
 

@@ -27,6 +27,7 @@ from ._section import FRAME_EXPLANATION as FRAME_EXPLANATION
 from ._section import FRAMES as FRAMES
 from ._section import TorsionalDampingFrame as TorsionalDampingFrame
 from ._section import check_frame as check_frame
+from ._sections import DEFAULT_RESTITUTION as DEFAULT_RESTITUTION
 from ._sections import PARAMETERS as PARAMETERS
 from ._sections import SECTIONS as SECTIONS
 from ._sections import Balancer as Balancer
@@ -42,6 +43,7 @@ from ._units import to_si as to_si
 from ._units import ureg as ureg
 
 __all__ = [
+    "DEFAULT_RESTITUTION",
     "DIMENSIONS",
     "FRAMES",
     "FRAME_EXPLANATION",

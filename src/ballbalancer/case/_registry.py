@@ -104,7 +104,10 @@ class Bounds:
     def describe(self, unit: str) -> str:
         """``"must be > 0 kg"``, ``"must be strictly between -90 deg and 90 deg"``, …"""
         if self.low is not None and self.high is not None:
-            low, high = self.display or (f"{self.low:g} {unit}", f"{self.high:g} {unit}")
+            low, high = self.display or (
+                f"{self.low:g} {unit}".rstrip(),
+                f"{self.high:g} {unit}".rstrip(),
+            )
             how = "strictly between" if self.low_open and self.high_open else "between"
             return f"must be {how} {low} and {high}"
         if self.low is not None:

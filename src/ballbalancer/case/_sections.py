@@ -39,6 +39,7 @@ from ._section import (
 )
 
 __all__ = [
+    "DEFAULT_RESTITUTION",
     "PARAMETERS",
     "SECTIONS",
     "Balancer",
@@ -305,6 +306,12 @@ class Support(Section):
         return sum(bearing.mean_stiffness for bearing in self.bearings)
 
 
+#: The coefficient of restitution of ball–ball impacts when ``balancer.restitution`` is left
+#: out: steel balls meeting at a few cm/s in the damping oil of a balancer race lose much of
+#: their relative speed (wet impacts rebound far less than dry ones).
+DEFAULT_RESTITUTION = 0.5
+
+
 @dataclass(frozen=True)
 class Balancer(Section):
     """One plane of the automatic ball balancer, with its tilted ("skew-mounted") track.
@@ -346,6 +353,32 @@ class Balancer(Section):
         bounds=NON_NEGATIVE,
         default=None,
     )
+    restitution: float | None = quantity(
+        None,
+        "ratio",
+        "coefficient of restitution e of the impacts between neighbouring balls (contact is "
+        f"on whenever ball_radius is given; 1: elastic, 0: plastic); left out: "
+        f"{DEFAULT_RESTITUTION:g}",
+        bounds=Bounds(low=0.0, high=1.0),
+        default=None,
+    )
+
+    @property
+    def contact(self) -> bool:
+        """Whether the balls of this plane touch (they have a radius, and neighbours)."""
+        return self.ball_radius is not None and self.balls >= 2
+
+    @property
+    def contact_angle(self) -> float:
+        """δ = 2 arcsin(r/R) (rad): the angle between the centres of two touching balls."""
+        if self.ball_radius is None:
+            raise ValueError("balancer.ball_radius: point-mass balls do not touch")
+        return 2.0 * math.asin(self.ball_radius / self.track_radius)
+
+    @property
+    def effective_restitution(self) -> float:
+        """``restitution``, or :data:`DEFAULT_RESTITUTION` when left out."""
+        return DEFAULT_RESTITUTION if self.restitution is None else self.restitution
 
     def __post_init__(self) -> None:
         raw = self._validate()

@@ -14,6 +14,7 @@ from ._arclength import TracedPoints as TracedPoints
 from ._equilibrium import Descriptions as Descriptions
 from ._equilibrium import NewtonResults as NewtonResults
 from ._equilibrium import NewtonSettings as NewtonSettings
+from ._integration import ContactSet as ContactSet
 from ._integration import Integration as Integration
 from ._integration import MotorDrive as MotorDrive
 from ._integration import Run as Run

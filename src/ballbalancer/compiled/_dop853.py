@@ -22,6 +22,16 @@ import numpy as np
 
 from .._status import IntegratorStatus
 from ..case import PARAMETERS
+from ._contact import (
+    EVENT_FAILURES,
+    add_contact_forces,
+    close_resting,
+    earliest_impact,
+    open_gap_negative,
+    release_contacts,
+    resolve_impact,
+    touching_open,
+)
 from ._dynamics import motor_rhs, new_workspace, rhs
 from ._integration import Integration
 from ._jit import jit
@@ -104,11 +114,13 @@ def spin_angle(t, profile):
 # _fun (the hot path), and torque_samples() reuses _fun rather than inlining its own copy.
 # _fun into its five call sites took 8 s to compile, for no speed gain.
 @jit(internal=True)
-def _fun(kernels, t, y, local, profile, out, scratch, drive):
+def _fun(kernels, t, y, local, profile, out, scratch, drive, contact):
     """dy/dt at t into ``out``, with ω(t) set in ``local`` (the parameters); q, u and q̈
-    are left in the first three arrays of ``scratch``.  With a ``drive`` (a MotorDrive; None
-    is pruned at compile time, so the prescribed-speed path has no trace of it) the spin is
-    free: :func:`._dynamics.motor_rhs`."""
+    are left in the first three arrays of ``scratch``, M's Cholesky factor in the last.
+    With a ``drive`` (a MotorDrive; None is pruned at compile time, so the prescribed-speed
+    path has no trace of it) the spin is free: :func:`._dynamics.motor_rhs`.  With a
+    ``contact`` set (a ContactSet, or None, pruned alike) the closed contacts' forces are
+    added (:func:`._contact.add_contact_forces`)."""
     if drive is not None:
         if profile.phase_slot >= 0:
             local[profile.phase_slot] = y[y.shape[0] // 2 - 1]  # φ
@@ -120,7 +132,54 @@ def _fun(kernels, t, y, local, profile, out, scratch, drive):
     local[_OMEGA] = omega
     if profile.phase_slot >= 0:  # a time-periodic layout: the spin angle too
         local[profile.phase_slot] = spin_angle(t, profile)
-    return rhs(kernels, y, local, omega_d, out, scratch)  # one call site: rhs is inlined
+    ok = rhs(kernels, y, local, omega_d, out, scratch)  # one call site: rhs is inlined
+    if contact is not None and ok:
+        size = y.shape[0] // 2
+        ok = add_contact_forces(contact, scratch[5], out[size:])
+        if not ok:
+            contact.events[EVENT_FAILURES] += 1
+    return ok
+
+
+@jit(internal=True)
+def _failure(contact):
+    """Why a right-hand side failed: the mass matrix, or a contact problem."""
+    if contact is not None and contact.events[EVENT_FAILURES] > 0:
+        return IntegratorStatus.CONTACT_FAILED
+    return IntegratorStatus.SINGULAR_MASS_MATRIX
+
+
+@jit(internal=True)
+def _dense_output(
+    kernels, t, h, y, y_new, f_new, local, profile, stages, work, dense, scratch, drive, contact
+):
+    """The interpolant's extra stages and Hairer's dense output rows of the step just
+    taken (t, h, y → y_new); the number of right-hand sides evaluated."""
+    for s in range(_N_STAGES + 1, _N_EXTENDED):
+        _combine(stages, _A[s], h, y, work)
+        _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact)
+    _dense_rows(h, y, y_new, f_new, stages, dense)
+    return _N_EXTENDED - _N_STAGES - 1
+
+
+@jit(internal=True)
+def _after_contact_event(kernels, t, y, f, local, profile, scratch, drive, contact, impact):
+    """At the end of a step: resolve the impact at (t, y) (``impact``) or open the parted
+    contacts; f = dy/dt afterwards.  False if a contact problem has no solution."""
+    size = y.shape[0] // 2
+    released = False
+    if not impact:
+        released = release_contacts(contact, y, size)
+        impact = touching_open(contact, y, size)  # a graze, or a gap closed at a step end
+    if impact:  # the rhs leaves M's factor at y in scratch (M depends on q only)
+        if not _fun(kernels, t, y, local, profile, f, scratch, drive, contact):
+            return False
+        if not resolve_impact(contact, y, scratch[5]):
+            contact.events[EVENT_FAILURES] += 1
+            return False
+    elif not released:
+        return True
+    return _fun(kernels, t, y, local, profile, f, scratch, drive, contact)
 
 
 @jit(internal=True)
@@ -217,7 +276,9 @@ def _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
 
 
 @jit
-def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, step_times, drive):
+def integrate(
+    kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, step_times, drive, contact
+):
     """Integrate dy/dt = rhs from (t0, y) to t_end; samples at ``t_eval`` into ``out_y``.
 
     ``y`` holds the initial state and is updated in place: on return it is the state at
@@ -225,7 +286,10 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
     settle event (:class:`SettleControl`): every rate below its tolerance, continuously
     for ``settle.hold`` seconds; the settle time is when that began.  The first
     ``len(step_times)`` step end times are recorded.  With ``drive`` (a MotorDrive, else
-    None) the spin is free and y is (q, φ, q̇, ω).  Returns an :class:`Integration`.
+    None) the spin is free and y is (q, φ, q̇, ω).  With ``contact`` (a ContactSet, else
+    None) the balls touch: a step that closes an open gap ends at the impact, which is
+    resolved there (:mod:`._contact`); its ``closed`` flags are updated in place.  Returns
+    an :class:`Integration`.
 
     One long function on purpose: numba compiles each function a caller reaches with all
     of its callees again, so the step loop keeps the right-hand side (:func:`_fun`, the
@@ -251,8 +315,14 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
     settle_time = -1.0
     settled_since = -1.0
     t = t0
-    if not _fun(kernels, t, y, local, profile, f, scratch, drive):
-        status = IntegratorStatus.SINGULAR_MASS_MATRIX
+    if contact is not None:  # balls that start touching: close them, or resolve the impact
+        if not _after_contact_event(
+            kernels, t, y, f, local, profile, scratch, drive, contact, True
+        ):
+            status = _failure(contact)
+            return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+    if not _fun(kernels, t, y, local, profile, f, scratch, drive, contact):
+        status = _failure(contact)
         return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
     nfev += 1
     while sample < n_samples and t_eval[sample] <= t0:
@@ -271,7 +341,7 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
         h0 = min(h0, abs(segment_end - t))
         for i in range(size):
             work[i] = y[i] + h0 * f[i]
-        _fun(kernels, t + h0, work, local, profile, f_new, scratch, drive)
+        _fun(kernels, t + h0, work, local, profile, f_new, scratch, drive, contact)
         nfev += 1
         for i in range(size):
             err5[i] = f_new[i] - f[i]
@@ -302,13 +372,13 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
             for s in range(1, _N_STAGES):
                 _combine(stages, _A[s], h, y, work)
                 if not _fun(
-                    kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive
+                    kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact
                 ):
-                    status = IntegratorStatus.SINGULAR_MASS_MATRIX
+                    status = _failure(contact)
                     return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
             _combine(stages, _B, h, y, y_new)
-            if not _fun(kernels, t_new, y_new, local, profile, f_new, scratch, drive):
-                status = IntegratorStatus.SINGULAR_MASS_MATRIX
+            if not _fun(kernels, t_new, y_new, local, profile, f_new, scratch, drive, contact):
+                status = _failure(contact)
                 return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
             nfev += _N_STAGES
             for i in range(size):
@@ -329,12 +399,21 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
         if accepted < step_times.shape[0]:
             step_times[accepted] = t_new
         accepted += 1
+        have_dense = False
+        impact = False
+        if contact is not None and open_gap_negative(contact, y_new):
+            args = (local, profile, stages, work, dense, scratch, drive, contact)
+            nfev += _dense_output(kernels, t, h, y, y_new, f_new, *args)
+            have_dense = True
+            x = earliest_impact(contact, y, y_new, dense)
+            if x >= 0.0:  # the step ends at the impact
+                impact = True
+                t_new = t + x * h
+                _interpolate(t_new, t, h, y, dense, y_new)
         if sample < n_samples and t_eval[sample] <= t_new:
-            for s in range(_N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
-                _combine(stages, _A[s], h, y, work)
-                _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive)
-            _dense_rows(h, y, y_new, f_new, stages, dense)
-            nfev += _N_EXTENDED - _N_STAGES - 1
+            if not have_dense:
+                args = (local, profile, stages, work, dense, scratch, drive, contact)
+                nfev += _dense_output(kernels, t, h, y, y_new, f_new, *args)
             while sample < n_samples and t_eval[sample] <= t_new:
                 _interpolate(t_eval[sample], t, h, y, dense, out_y[sample])
                 sample += 1
@@ -342,6 +421,12 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
         for i in range(size):
             y[i] = y_new[i]
             f[i] = f_new[i]
+        if contact is not None:
+            if not _after_contact_event(
+                kernels, t, y, f, local, profile, scratch, drive, contact, impact
+            ):
+                status = _failure(contact)
+                return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
         for i in range(size):
             if not abs(y[i]) <= settle.blow_up[i]:  # also catches NaN
                 status = IntegratorStatus.BLOW_UP
@@ -364,9 +449,10 @@ def integrate(kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, s
 
 
 @jit
-def torque_samples(kernels, times, states, p, profile, out):
+def torque_samples(kernels, times, states, p, profile, contact, out):
     """ω, ω̇ and the drive torque (``derive_drive_torque``) at each sample into the rows of
-    ``out``; False if the mass matrix is not positive definite at some sample."""
+    ``out``; False if the mass matrix is not positive definite at some sample.  With
+    ``contact`` (else None) q̈ has the forces of the pairs touching at rest at each sample."""
     size = states.shape[1] // 2
     local = p.copy()
     scratch = new_workspace(size)
@@ -374,7 +460,11 @@ def torque_samples(kernels, times, states, p, profile, out):
     rates = np.empty(2 * size)
     tau = np.empty(1)
     for k in range(times.shape[0]):
-        if not _fun(kernels, times[k], states[k], local, profile, rates, scratch, None):
+        if contact is not None:
+            for j in range(contact.closed.shape[0]):
+                contact.closed[j] = False
+            close_resting(contact, states[k], size)
+        if not _fun(kernels, times[k], states[k], local, profile, rates, scratch, None, contact):
             return False
         omega, omega_d = speed_at(times[k], profile)
         drive_torque(kernels, q, u, acc, local, omega_d, tau)

@@ -12,7 +12,22 @@ import numpy as np
 
 from .._status import IntegratorStatus
 
-__all__ = ["Integration", "MotorDrive", "Run", "SettleControl", "SpeedTable", "StepControl"]
+__all__ = [
+    "ContactSet",
+    "FlagArray",
+    "IndexArray",
+    "Integration",
+    "MotorDrive",
+    "Run",
+    "SettleControl",
+    "SpeedTable",
+    "StepControl",
+]
+
+#: A boolean array field of a driver's NamedTuple.
+FlagArray = np.ndarray
+#: An int64 array field of a driver's NamedTuple (the drivers are compiled for int64 there).
+IndexArray = np.ndarray
 
 
 class SpeedTable(NamedTuple):
@@ -42,6 +57,24 @@ class MotorDrive(NamedTuple):
     friction_torque: float
     curve_speeds: np.ndarray
     curve_torques: np.ndarray
+
+
+class ContactSet(NamedTuple):
+    """The neighbouring ball pairs of the balancer planes, as unilateral constraints
+    (:mod:`._contact`): pair k has the gap g_k = q[second_k] − q[first_k] − offsets_k ≥ 0
+    (rad), restitution coefficient ``restitution_k`` for its impacts.  ``gap_tolerance``
+    (rad): gaps this small touch; ``capture_speed`` (rad/s): approaches slower than this
+    are plastic.  ``closed`` (one flag per pair, updated in place) marks the pairs in
+    persistent contact; ``events`` counts impacts, captures and releases (in place)."""
+
+    first: IndexArray
+    second: IndexArray
+    offsets: np.ndarray
+    restitution: np.ndarray
+    gap_tolerance: float
+    capture_speed: float
+    closed: FlagArray
+    events: IndexArray
 
 
 class StepControl(NamedTuple):
@@ -82,7 +115,8 @@ class Integration(NamedTuple):
 class Run(NamedTuple):
     """What :meth:`~ballbalancer.compiled.CompiledModel.integrate` integrates: from (0, y)
     to t_end, samples at t_eval, parameters p, the speed profile and the controls; with a
-    ``drive`` the speed is not imposed: y is (q, φ, q̇, ω) and the profile only gives ω(0)."""
+    ``drive`` the speed is not imposed: y is (q, φ, q̇, ω) and the profile only gives ω(0);
+    with a ``contact`` set the balls touch (:mod:`._contact`; prescribed speed only)."""
 
     y: np.ndarray
     t_end: float
@@ -92,3 +126,4 @@ class Run(NamedTuple):
     steps: StepControl
     settle: SettleControl
     drive: MotorDrive | None = None
+    contact: ContactSet | None = None

@@ -31,8 +31,17 @@ from .._status import BranchEnd
 from ..case import PARAMETERS, Layout, TorsionalDampingFrame, check_frame
 from . import _arclength, _dop853, _dynamics, _equilibrium
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
+from ._contact import EVENT_SLOTS
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
-from ._integration import Integration, MotorDrive, Run, SettleControl, SpeedTable, StepControl
+from ._integration import (
+    ContactSet,
+    Integration,
+    MotorDrive,
+    Run,
+    SettleControl,
+    SpeedTable,
+    StepControl,
+)
 from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
 from ._sources import part_source, source_ready
@@ -47,12 +56,14 @@ TASKS: dict[str, tuple[str, ...]] = {
     "simulate": ("transient",),
     "continue": ("equilibria", "continuation"),
     "drive": ("transient",),
+    "contact": ("transient",),
 }
 _DESCRIPTIONS = {
     "equilibria": "the equilibrium solver",
     "simulate": "the integrator",
     "continue": "the continuation solver",
     "drive": "the integrator with a motor",
+    "contact": "the integrator with ball contact",
 }
 
 
@@ -327,10 +338,12 @@ class CompiledModel:
     def integrate(self, run: Run, out: np.ndarray, step_times: np.ndarray) -> Integration:
         """DOP853 over ``run`` (:func:`._dop853.integrate`): ``run.y`` is updated in place to
         the state reached, ``out`` (samples at ``run.t_eval``) and ``step_times`` filled."""
-        kernels = self._ready("simulate" if run.drive is None else "drive")
+        task = "simulate" if run.drive is None else "drive"
+        kernels = self._ready("contact" if run.contact is not None else task)
         settings = _typed(run.profile), _typed(run.steps), _typed(run.settle)
         t_span = 0.0, float(run.t_end)
         drive = None if run.drive is None else _typed(run.drive)
+        contact = None if run.contact is None else _typed(run.contact)
         result = _dop853.integrate(
             kernels,
             run.y,
@@ -341,6 +354,7 @@ class CompiledModel:
             out,
             step_times,
             drive,
+            contact,
         )
         return Integration(*result)
 
@@ -357,14 +371,21 @@ class CompiledModel:
         return out if ok else None
 
     def torque_samples(
-        self, times: np.ndarray, states: np.ndarray, params: np.ndarray, profile: SpeedTable
+        self,
+        times: np.ndarray,
+        states: np.ndarray,
+        params: np.ndarray,
+        profile: SpeedTable,
+        contact: ContactSet | None = None,
     ) -> np.ndarray | None:
         """Columns ω, ω̇ and the drive torque at each sample; None if the mass matrix is not
-        positive definite at one of them."""
-        kernels = self._ready("simulate")
+        positive definite at one of them.  With ``contact``, the forces of the pairs that
+        touch at rest at a sample act there (its ``closed`` flags are overwritten)."""
+        kernels = self._ready("simulate" if contact is None else "contact")
         out = np.full((times.shape[0], 3), np.nan)
         args = _vec(times), _matrix(states), _vec(params), _typed(profile)
-        return out if _dop853.torque_samples(kernels, *args, out) else None
+        typed = None if contact is None else _typed(contact)
+        return out if _dop853.torque_samples(kernels, *args, typed, out) else None
 
 
 def _vec(values: object) -> np.ndarray:
@@ -384,6 +405,8 @@ def _matrix(values: np.ndarray) -> np.ndarray:
 
 _CASTS: dict[str, Callable[[Any], Any]] = {
     "np.ndarray": _vec,
+    "IndexArray": lambda values: np.require(values, dtype=np.int64, requirements=["C", "W"]),
+    "FlagArray": lambda values: np.require(values, dtype=np.bool_, requirements=["C", "W"]),
     "float": float,
     "int": int,
     "bool": bool,
@@ -448,11 +471,27 @@ def _warm_drive(model: CompiledModel) -> None:
     model.motor_accelerations(np.zeros((0, width)), p, drive)
 
 
+def _warm_contact(model: CompiledModel) -> None:
+    width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
+    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
+    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
+    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
+    empty = np.zeros(0)
+    index = np.zeros(0, np.int64)
+    contact = ContactSet(
+        index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), np.zeros(EVENT_SLOTS, np.int64)
+    )
+    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, None, contact)
+    model.integrate(run, np.zeros((0, width)), empty)
+    model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
+
+
 _WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
     "equilibria": _warm_equilibria,
     "simulate": _warm_simulate,
     "continue": _warm_continuation,
     "drive": _warm_drive,
+    "contact": _warm_contact,
 }
 
 

@@ -34,13 +34,21 @@ INITIAL_NAMES: tuple[str, ...] = (
 )
 
 
-def default_ball_angles(n_balls: int | tuple[int, ...]) -> np.ndarray:
+def default_ball_angles(
+    n_balls: int | tuple[int, ...], contact_angles: Sequence[float | None] | None = None
+) -> np.ndarray:
     """β_i = 30° + (i − 1)·Δ on each plane, Δ = 45° for up to 8 balls (for two balls 30°
     and 75°, the benchmark's start) and 360°/n for more, so that no two balls ever start at
     the same place (45° steps would put ball 9 on ball 1); ``n_balls``: the balls of one
-    plane, or the balls per plane."""
+    plane, or the balls per plane.  Balls that touch at an angle δ of each other
+    (``contact_angles``, one per plane, None for point masses) are spread evenly, Δ =
+    360°/n, when 45° steps would not leave them apart (Δ ≤ δ)."""
     planes = (n_balls,) if isinstance(n_balls, int) else n_balls
-    steps = [45.0 if n <= 8 else 360.0 / n for n in planes]
+    touching = list(contact_angles) if contact_angles is not None else [None] * len(planes)
+    steps = []
+    for n, delta in zip(planes, touching, strict=True):
+        spread = n > 8 or (delta is not None and n > 1 and math.radians(45.0) <= delta)
+        steps.append(360.0 / n if spread else 45.0)
     angles = [np.radians(30.0 + step * np.arange(n)) for n, step in zip(planes, steps, strict=True)]
     return np.concatenate(angles or [[]])
 
@@ -58,7 +66,8 @@ def initial_state(
     n = case.n_balls
     planes = case.layout.planes
     y = np.zeros(2 * (5 + n))
-    y[5 : 5 + n] = default_ball_angles(planes)
+    deltas = [plane.contact_angle if plane.contact else None for plane in case.planes]
+    y[5 : 5 + n] = default_ball_angles(planes, deltas)
     for name, value in (values or {}).items():
         if name == "omega":
             raise ValueError(

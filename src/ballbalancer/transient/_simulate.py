@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .._status import RESULTS, IntegratorStatus
-from ..analysis import friction_forces, has_friction
+from ..analysis import contact_pairs, contact_set, friction_forces, has_contact, has_friction
 from ..case import PARAMETERS, Case
 from ..compiled import CompiledModel, Run, SpeedTable, compile_model
 from ._drive import simulate_driven
@@ -127,6 +127,11 @@ def simulate(
     >>> run.status.name, run.states.shape
     ('successful', (5, 14))
     """
+    if case.motor is not None and has_contact(case):
+        raise ValueError(
+            "drive.type 'motor': balls with a ball_radius touch, and ball contact is not yet "
+            "resolved with a motor-driven spin; leave out ball_radius or use a prescribed speed"
+        )
     if case.motor is not None:  # the spin is free: its speed is computed, not imposed
         if profile is not None:
             raise ValueError("profile: a motor drives this case ([drive] type = 'motor')")
@@ -136,6 +141,14 @@ def simulate(
         )
     options = options or IntegratorOptions()
     friction = case if has_friction(case) else None
+    touching = has_contact(case)
+    if touching and (friction is not None or options.method == "radau"):
+        raise ValueError(
+            ("rolling_friction" if friction is not None else "method 'radau'")
+            + ": balls with a ball_radius touch, and ball contact is resolved event by event "
+            "in the compiled DOP853 only; leave out rolling_friction (or ball_radius) or use "
+            "method 'auto' or 'dop853'"
+        )
     if friction is not None:  # the regularised Coulomb law is stiff: Radau
         if options.method == "dop853":
             raise ValueError("method 'dop853': rolling friction is stiff; use 'auto' or 'radau'")
@@ -153,11 +166,12 @@ def simulate(
     out = np.full((len(t_eval), len(y0)), np.nan)
     step_times = np.empty(min(options.max_steps, 100_000))
     y = y0.copy()
+    pairs = contact_pairs(case, y0[: len(y0) // 2]) if touching else None
+    contact = None if pairs is None else contact_set(pairs, max(profile.speeds))
     part = _Part("dop853", IntegratorStatus.REACHED_END, 0.0, 0, 0, 0, 0, -1.0)
     if options.method in ("auto", "dop853"):
-        run = Run(
-            y, float(t_end), t_eval, params, table, *integrator_controls(case, options, scale)
-        )
+        controls = integrator_controls(case, options, scale)
+        run = Run(y, float(t_end), t_eval, params, table, *controls, None, contact)
         done = model.integrate(run, out, step_times)
         part = _Part(
             "dop853",
@@ -170,7 +184,9 @@ def simulate(
             done.settle_time,
         )
     status, message = part.status.result, part.status.message
-    if options.method == "radau" or (options.method == "auto" and part.status.stiff):
+    if contact is not None and part.status.stiff:
+        message += " (no implicit fallback with ball contact)"
+    elif options.method == "radau" or (options.method == "auto" and part.status.stiff):
         method, start = ("radau", 0.0) if options.method == "radau" else ("dop853+radau", part.t)
         y_start = y0 if options.method == "radau" else y
         remaining = t_eval[t_eval > start] if start > 0 else t_eval
@@ -207,7 +223,10 @@ def simulate(
     kept = slice(0, part.samples)
     torque = np.full((part.samples, 3), np.nan)
     if part.samples:
-        torques = model.torque_samples(t_eval[kept], out[kept], params, table)
+        probe = None  # a copy: the samples' contacts do not count as the run's events
+        if contact is not None:
+            probe = contact._replace(closed=contact.closed.copy(), events=contact.events.copy())
+        torques = model.torque_samples(t_eval[kept], out[kept], params, table, probe)
         if torques is None:
             failed = IntegratorStatus.SINGULAR_MASS_MATRIX
             status, message = failed.result, failed.message
@@ -237,6 +256,8 @@ def simulate(
         step_times=step_times[: min(part.steps, len(step_times))]
         if part.method == "dop853"
         else np.empty(0),
+        contact=pairs,
+        contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
     )
 
 

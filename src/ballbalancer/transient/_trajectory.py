@@ -12,6 +12,7 @@ import numpy as np
 from .._names import ROTOR_COORDINATE_NAMES
 from .._results import ReadOnlyArrays
 from .._status import RESULTS
+from ..analysis import CONTACT_EVENTS, ContactPairs
 from ..case import PARAMETERS, Case, Layout, flatten
 from ._profile import SpeedProfile
 
@@ -118,6 +119,10 @@ class Trajectory(ReadOnlyArrays):
         φ(t) (rad) of a motor-driven run, whose ω is computed, not imposed (``omega``,
         ``omega_dot`` then the computed speed and its rate, ``drive_torque`` the motor's
         net torque); empty for a prescribed speed (φ is then the profile's integral).
+    contact, contact_events
+        With touching balls (a ``ball_radius``): the neighbouring pairs
+        (:class:`~ballbalancer.analysis.ContactPairs`) and how many impacts, captures,
+        releases (and failed contact solves) the run had; None and zeros otherwise.
     """
 
     case: Case
@@ -139,6 +144,10 @@ class Trajectory(ReadOnlyArrays):
     method: str
     step_times: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     spin_angle: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
+    contact: ContactPairs | None = field(default=None, repr=False)
+    contact_events: np.ndarray = field(
+        default_factory=lambda: np.zeros(len(CONTACT_EVENTS), dtype=np.int64), repr=False
+    )
 
     @property
     def n_balls(self) -> int:
@@ -152,6 +161,38 @@ class Trajectory(ReadOnlyArrays):
     def driven(self) -> bool:
         """Whether a motor drove the spin (ω computed, not imposed)."""
         return self.spin_angle.size > 0
+
+    def gaps(self) -> np.ndarray:
+        """The gap (rad) of every neighbouring pair at every sample, shape (samples, pairs);
+        no columns without contact."""
+        if self.contact is None:
+            return np.empty((len(self.times), 0))
+        return self.contact.gaps(self.states[:, : 5 + self.n_balls])
+
+    def contact_summary(self) -> dict[str, Any] | None:
+        """JSON form of the contacts of this run: the pairs (``[[plane, ball], [plane,
+        ball]]``), the event counts, the least gap and the largest overlap over the samples
+        (m, relative to r too), and the pairs touching at the end."""
+        if self.contact is None:
+            return None
+        pairs = self.contact
+        q = self.states[:, : 5 + self.n_balls]
+        overlap = pairs.overlaps(q) if len(q) else np.zeros((0, len(pairs)))
+        radius = np.array([self.case.planes[j].ball_radius for j in pairs.plane], dtype=float)
+        end = pairs.gaps(q[-1]) if len(q) else np.zeros(len(pairs))
+        return {
+            "pairs": [[list(a), list(b)] for a, b in pairs.balls],
+            "events": {
+                name: int(v) for name, v in zip(CONTACT_EVENTS, self.contact_events, strict=True)
+            },
+            "min_gap_rad": float(self.gaps().min(initial=math.inf)),
+            "max_overlap_m": float(overlap.max(initial=0.0)),
+            "max_overlap_per_radius": float((overlap / radius).max(initial=0.0)),
+            "touching_at_end": [
+                [list(a), list(b)] for (a, b), g in zip(pairs.balls, end, strict=True) if g < 1e-9
+            ],
+            "restitution": [float(e) for e in pairs.restitution],
+        }
 
     def describe_drive(self) -> str:
         """The speed profile, or the motor and the speed it started from."""
@@ -198,6 +239,7 @@ class Trajectory(ReadOnlyArrays):
             "torsional_damping_frame": self.case.layout.torsional_damping_frame,
             "drive": "motor" if self.driven else "prescribed",
             "drive_torque": float(self.drive_torque[-1]) if len(self.drive_torque) else None,
+            "contact": self.contact_summary(),
         }
 
     def to_xarray(self) -> xr.Dataset:

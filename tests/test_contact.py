@@ -1,0 +1,188 @@
+"""Balls that touch (issue 12): event-driven impacts and pressed chains in transients,
+complementarity and chains in the equilibria, and contact off without a ball radius.
+
+Checks are physical: the Jacobi integral h = T₂ − T₀ + V (constant speed, no damping) is
+conserved across elastic impacts (e = 1) and only falls with e < 1; the balls never
+overlap; the 10-ball washer ends on the stable chain that the equilibrium search finds;
+every contact equilibrium satisfies f + Wλ = 0, g ≥ 0, λ ≥ 0, λ·g = 0.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from typer.testing import CliRunner
+
+from ballbalancer import IntegratorOptions, find_equilibria, load_case, reference_case, simulate
+from ballbalancer.analysis import contact_pairs
+from ballbalancer.analysis._contact_equilibria import chain_configurations
+from ballbalancer.cli import app
+from ballbalancer.compiled import compile_model
+from ballbalancer.compiled._contact import solve_lcp
+from ballbalancer.model import derive_lagrange
+from ballbalancer.transient import default_ball_angles
+
+WASHER = Path(__file__).resolve().parent.parent / "examples" / "washer-ten-balls.toml"
+UNDAMPED = {
+    "balancer.balls": 4,
+    "balancer.ball_radius": "60 mm",
+    "balancer.ball_damping": 0,
+    "support.damping": 0,
+    "support.torsional_damping": 0,
+    "operation.speed": "100 rpm",
+}
+START = {"beta": [0.0, 1.0, 2.5, 4.0], "beta_d": [3.0, -2.0, 1.5, -1.0], "x_c_d": 0.05}
+
+
+def test_lcp_solutions_are_complementary() -> None:
+    """Murty's pivoting on random positive-definite problems: z ≥ 0, w = Az + q ≥ 0, zᵀw = 0."""
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        m = int(rng.integers(1, 9))
+        root = rng.normal(size=(m, m))
+        matrix = root @ root.T + 0.1 * np.eye(m)
+        vector = rng.normal(size=m)
+        z, w = np.empty(m), np.empty(m)
+        assert solve_lcp(matrix, vector, z, w)
+        assert z.min() >= 0 and w.min() >= 0
+        np.testing.assert_allclose(w, matrix @ z + vector, atol=1e-12)
+        assert abs(z @ w) <= 1e-12
+
+
+@pytest.mark.parametrize(("n", "count"), [(2, 1), (3, 2), (4, 4), (6, 12), (10, 106)])
+def test_chain_configurations_are_the_cyclic_compositions(n: int, count: int) -> None:
+    """Cyclic compositions of n (up to rotation) are the binary necklaces of length n with a
+    cut (OEIS A000031: 3, 4, 6, …, 14 for n = 6, 108 for n = 10, less the cutless one);
+    without the free one (every chain of one ball): necklaces − 2, e.g. n = 4:
+    (4), (1, 3), (2, 2), (1, 1, 2)."""
+    found = chain_configurations(n)
+    assert len(found) == count and len(set(found)) == count
+    assert all(sum(c) == n and max(c) > 1 for c in found)
+
+
+def _jacobi(case, states):
+    """h = ½ q̇ᵀ M q̇ − T(q, 0) + V(q) (rotating frame, constant ω) at every state."""
+    model = derive_lagrange(case.layout)
+    s, e = model.symbols, model.energies
+    kinetic = sp.lambdify((s.q, s.u, s.params), e.kinetic, modules="numpy")
+    potential = sp.lambdify((s.q, s.u, s.params), e.potential, modules="numpy")
+    compiled = compile_model(case.layout)
+    p = case.parameter_vector()
+    size = case.layout.size
+    values, quadratic = [], []
+    for y in states:
+        q, u = y[:size], y[size:]
+        t2 = 0.5 * u @ compiled.mass_matrix(q, p) @ u
+        values.append(t2 - kinetic(q, 0 * u, p) + potential(q, u, p))
+        quadratic.append(t2)
+    return np.array(values), max(quadratic)
+
+
+def test_elastic_impacts_conserve_the_jacobi_integral() -> None:
+    """e = 1 and no damping: 20 impacts in 5 s, h constant to 1e-8 of the kinetic energy."""
+    case = load_case(WASHER).with_overrides({**UNDAMPED, "balancer.restitution": 1.0})
+    run = simulate(case, 5.0, initial=START, samples=2001, options=IntegratorOptions(rtol=1e-10))
+    assert run.status.name == "successful"
+    assert run.contact_events[0] >= 10  # impacts
+    h, scale = _jacobi(case, run.states)
+    assert np.ptp(h) <= 1e-8 * scale
+
+
+def test_inelastic_impacts_only_lose_energy() -> None:
+    """e = 0.5: h falls at the impacts and never rises (beyond the integration error)."""
+    case = load_case(WASHER).with_overrides({**UNDAMPED, "balancer.restitution": 0.5})
+    run = simulate(case, 5.0, initial=START, samples=2001, options=IntegratorOptions(rtol=1e-10))
+    h, scale = _jacobi(case, run.states)
+    assert np.diff(h).max() <= 1e-8 * scale
+    assert h[0] - h[-1] >= 0.05 * scale
+
+
+@pytest.fixture(scope="module")
+def heavy_washer():
+    """The 10-ball washer with more unbalance (0.3 kg m) than its balls can carry."""
+    return load_case(WASHER).with_overrides({"rotor.unbalance": "0.3 kg*m"})
+
+
+def test_ten_ball_washer_never_overlaps_and_ends_in_the_stable_chain(heavy_washer) -> None:
+    """Tried as a new user would: ten balls once sat at one angle. Now no two balls come
+    closer than δ (overlap ≤ 1e-9 r, round-off), and a 40 s run ends on the stable chain of
+    all ten balls that find_equilibria reports (rotor and angles to 1e-6)."""
+    run = simulate(heavy_washer, 40.0, samples=4001)
+    assert run.status.name == "successful"
+    summary = run.contact_summary()
+    assert summary["max_overlap_per_radius"] <= 1e-9
+    plane = heavy_washer.planes[0]
+    angles = np.mod(run.states[:, 5:15], 2 * math.pi)
+    for i in range(10):
+        for j in range(i):
+            apart = np.abs(angles[:, i] - angles[:, j])
+            apart = np.minimum(apart, 2 * math.pi - apart)
+            assert apart.min() >= plane.contact_angle * (1 - 1e-9)
+    assert len(summary["touching_at_end"]) == 9  # one chain
+    stable = [e for e in find_equilibria(heavy_washer) if e.stability.label == "stable"]
+    assert len(stable) == 1 and len(stable[0].contacts) == 9
+    final = run.final_state[:15]
+    np.testing.assert_allclose(final[:5], stable[0].coordinates[:5], atol=1e-6 * 5e-3)
+    np.testing.assert_allclose(np.sort(angles[-1]), np.sort(stable[0].beta), atol=1e-6)
+
+
+@pytest.mark.parametrize("balls", [3, 10])
+def test_contact_equilibria_are_complementary(heavy_washer, balls: int) -> None:
+    """Every equilibrium: f(q, 0) + Wλ = 0 (scaled, 1e-10), gaps ≥ 0, λ ≥ 0, λ·g = 0."""
+    case = heavy_washer.with_overrides({"balancer.balls": balls})
+    found = find_equilibria(case)
+    assert found.status.name == "successful" and len(found)
+    model = compile_model(case.layout)
+    p = case.parameter_vector()
+    plane = case.planes[0]
+    scale = plane.track_radius * math.cos(0.5 * plane.contact_angle)
+    force_scale = case.operation.speed**2 * plane.ball_mass * plane.track_radius**2
+    for e in found:
+        q = np.array(e.coordinates)
+        pairs = contact_pairs(case, q)
+        gaps = pairs.gaps(q)
+        assert gaps.min() >= -1e-12
+        lam = np.zeros(len(pairs))
+        touching = {(a, b) for a, b in e.contacts}
+        for k, labels in enumerate(pairs.balls):
+            if labels in touching:
+                lam[k] = e.contact_forces[list(e.contacts).index(labels)] * scale
+        assert lam.min() >= 0 and np.abs(lam * gaps).max() <= 1e-10 * force_scale
+        generalised = np.zeros(case.layout.size)
+        np.add.at(generalised, pairs.second, lam)
+        np.add.at(generalised, pairs.first, -lam)
+        balance = -model.residual(q, p) + generalised
+        assert np.abs(balance[5:]).max() <= 1e-10 * force_scale
+        assert json.dumps(e.to_dict())  # the contract's fields are plain JSON
+        assert {"contacts", "contact_forces"} <= e.to_dict().keys()
+
+
+def test_without_a_ball_radius_contact_is_off() -> None:
+    """Point-mass balls: no pairs, no contact fields, the run unchanged."""
+    case = reference_case()
+    run = simulate(case, 1.0, samples=11)
+    assert run.contact is None and run.to_dict()["contact"] is None
+    assert "contacts" not in find_equilibria(case).equilibria[0].to_dict()
+
+
+def test_default_starts_leave_big_balls_apart() -> None:
+    """45° steps would overlap balls 50° wide: they are spread evenly instead."""
+    angles = default_ball_angles((4,), [math.radians(50.0)])
+    np.testing.assert_allclose(np.diff(angles), math.pi / 2)
+    np.testing.assert_array_equal(default_ball_angles((4,), [None]), default_ball_angles(4))
+
+
+def test_overlapping_starts_and_unsupported_combinations_are_clear_errors() -> None:
+    runner = CliRunner()
+    args = ["simulate", str(WASHER), "--t-end", "1"]
+    bad = runner.invoke(app, [*args, "--initial", "beta=0,0.01,1,2,3,4,5,5.5,6,6.2"])
+    assert bad.exit_code == 2 and "overlap" in bad.stderr and "Traceback" not in bad.output
+    rough = runner.invoke(app, [*args, "--set", "balancer.rolling_friction=0.01"])
+    assert rough.exit_code == 2 and "rolling_friction" in rough.stderr
+    radau = runner.invoke(app, [*args, "--method", "radau"])
+    assert radau.exit_code == 2 and "radau" in radau.stderr
