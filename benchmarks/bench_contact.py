@@ -7,7 +7,11 @@ Baseline: sympy ``lambdify`` (``cse=True``) of the same model's M and f, solved 
 the acceleration-level complementarity problem, Newton impacts at every touching pair,
 approaches slower than the capture speed plastic) written in numpy; SciPy ``solve_ivp``
 (DOP853) with one terminal event per open pair, restarted at every impact and every
-release.  Goal (issue 12): ours <= 1 s warm.
+release; a gap event fires 1e-10 rad into contact (at exactly 0 a pair that touches would fire
+again at every restart and stall the run).  Closed pairs are not projected back onto contact,
+so the baseline's pressed chain drifts into overlap (its least gap at 40 s is −0.26 rad, its
+whirl 4.42 mm against the 4.62 mm of the stable chain that ours and find_equilibria give).
+Goal (issue 12): ours <= 1 s warm.
 
 Run:  python benchmarks/bench_contact.py [t_end]
 """
@@ -84,7 +88,8 @@ def baseline(case, t_end: float, rtol: float, atol: np.ndarray, budget: float = 
 
     def gap_event(k):
         def event(t, y):
-            return 1.0 if closed[k] else y[pairs.second[k]] - y[pairs.first[k]] - pairs.offsets[k]
+            gap = y[pairs.second[k]] - y[pairs.first[k]] - pairs.offsets[k]
+            return 1.0 if closed[k] else gap + 1e-10  # fires 1e-10 rad into contact
 
         event.terminal, event.direction = True, -1
         return event
@@ -114,7 +119,7 @@ def baseline(case, t_end: float, rtol: float, atol: np.ndarray, budget: float = 
         for _ in range(200):  # Newton impacts at the touching pairs
             gaps = columns.T @ y[:size] - pairs.offsets
             rates = columns.T @ y[size:]
-            active = (gaps <= 1e-9) & (rates < capture)
+            active = (gaps <= 1e-9) & (rates < capture) & ~np.isin(np.arange(len(pairs)), released)
             if not active.any() or (rates[active] >= -capture).all():
                 break
             impacts += 1
@@ -122,8 +127,10 @@ def baseline(case, t_end: float, rtol: float, atol: np.ndarray, budget: float = 
             response = np.linalg.solve(np.asarray(mass(y[:size], zero, zero, params, 0.0)), w)
             bounce = np.where(rates[active] < -capture, pairs.restitution[active], 0.0)
             y[size:] += response @ lcp(w.T @ response, (1 + bounce) * rates[active])
-        gaps = columns.T @ y[:size] - pairs.offsets
-        closed[:] = (gaps <= 1e-9) & (np.abs(columns.T @ y[size:]) <= 1e-6)
+        gaps, rates = columns.T @ y[:size] - pairs.offsets, columns.T @ y[size:]
+        resting = (gaps <= 1e-9) & (np.abs(rates) <= 1e-6)  # at rest in contact: closed
+        resting[released] = False
+        closed |= resting
     return time.perf_counter() - start, t, y, nfev, impacts
 
 
@@ -155,7 +162,16 @@ def main() -> None:
         f"{dict(zip(CONTACT_EVENTS, ours.contact_events.tolist(), strict=True))}"
     )
     whirl = np.hypot(*ours.final_state[:2]), np.hypot(*y[:2])
+    size = case.layout.size
+    touching = (
+        (ours.contact.gaps(y[:size]) < 1e-6).sum(),
+        len(ours.contact_summary()["touching_at_end"]),
+    )
     print(f"final whirl: ours {whirl[0]:.9e} m, baseline {whirl[1]:.9e} m")
+    print(
+        f"pairs touching at the end: ours {touching[1]}, baseline {touching[0]}; least gap: ours "
+        f"{ours.gaps()[-1].min():.3g} rad, baseline {ours.contact.gaps(y[:size]).min():.3g} rad"
+    )
 
 
 if __name__ == "__main__":

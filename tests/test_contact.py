@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 from ballbalancer import IntegratorOptions, find_equilibria, load_case, reference_case, simulate
 from ballbalancer.analysis import contact_pairs
 from ballbalancer.analysis._contact_equilibria import chain_configurations
+from ballbalancer.case import Case
 from ballbalancer.cli import app
 from ballbalancer.compiled import compile_model
 from ballbalancer.compiled._contact import solve_lcp
@@ -100,6 +101,36 @@ def test_inelastic_impacts_only_lose_energy() -> None:
     h, scale = _jacobi(case, run.states)
     assert np.diff(h).max() <= 1e-8 * scale
     assert h[0] - h[-1] >= 0.05 * scale
+
+
+def test_motor_driven_impacts_conserve_the_total_energy() -> None:
+    """A free spin (motor torque 0, J_d = 0.5 kg m²), e = 1, no damping: the impacts act
+    through the augmented system [[M, b], [bᵀ, J + J_d]], and E = T + V + ½ J_d ω² (fixed
+    frame) is constant to 1e-9 while ω trades energy with the balls."""
+    data = load_case(WASHER).with_overrides({**UNDAMPED, "balancer.restitution": 1.0}).to_dict()
+    data["drive"] = {
+        "type": "motor",
+        "torque_at_zero_speed": "0 N*m",
+        "torque_slope": "0 N*m*s/rad",
+        "inertia": "0.5 kg*m^2",
+        "start_speed": "10 rad/s",
+    }
+    case = Case.from_dict(data)
+    run = simulate(case, 5.0, initial=START, samples=1001, options=IntegratorOptions(rtol=1e-10))
+    assert run.status.name == "successful" and run.contact_events[0] >= 10
+    assert run.contact_summary()["max_overlap_per_radius"] <= 1e-9
+    model = derive_lagrange(case.layout)
+    s, e = model.symbols, model.energies
+    energy = sp.lambdify((s.q, s.u, s.params), e.kinetic + e.potential, modules="numpy")
+    params, at, size = case.parameter_vector(), case.resolve("operation.speed").index, 9
+    total = []
+    for k in range(len(run.times)):
+        p = params.copy()
+        p[at] = run.omega[k]
+        q, u = run.states[k, :size], run.states[k, size:]
+        total.append(energy(q, u, p) + 0.25 * run.omega[k] ** 2)
+    assert np.ptp(total) <= 1e-9 * total[0]
+    assert np.ptp(run.omega) > 1e-3  # the spin took part
 
 
 @pytest.fixture(scope="module")

@@ -124,7 +124,12 @@ def _fun(kernels, t, y, local, profile, out, scratch, drive, contact):
     if drive is not None:
         if profile.phase_slot >= 0:
             local[profile.phase_slot] = y[y.shape[0] // 2 - 1]  # φ
-        return motor_rhs(kernels, y, local, _OMEGA, drive, out, scratch)
+        ok = motor_rhs(kernels, y, local, _OMEGA, drive, out, scratch, contact is not None)
+        if contact is not None and ok:
+            ok = add_contact_forces(contact, scratch[6], out[y.shape[0] // 2 :])
+            if not ok:
+                contact.events[EVENT_FAILURES] += 1
+        return ok
     if profile.times.shape[0] == 1:  # constant speed: ω is the profile's, ω̇ = 0
         omega, omega_d = profile.speeds[0], 0.0
     else:
@@ -166,7 +171,8 @@ def _dense_output(
 def _after_contact_event(kernels, t, y, f, local, profile, scratch, drive, contact, impact):
     """At the end of a step: resolve the impact at (t, y) (``impact``) or open the parted
     contacts; f = dy/dt afterwards.  False if a contact problem has no solution."""
-    size = y.shape[0] // 2
+    size = y.shape[0] // 2  # coordinates: q, or (q, φ) with a motor
+    factor = scratch[5] if drive is None else scratch[6]  # of M, or of the augmented matrix
     released = False
     if not impact:
         released = release_contacts(contact, y, size)
@@ -174,7 +180,7 @@ def _after_contact_event(kernels, t, y, f, local, profile, scratch, drive, conta
     if impact:  # the rhs leaves M's factor at y in scratch (M depends on q only)
         if not _fun(kernels, t, y, local, profile, f, scratch, drive, contact):
             return False
-        if not resolve_impact(contact, y, scratch[5]):
+        if not resolve_impact(contact, y, factor):
             contact.events[EVENT_FAILURES] += 1
             return False
     elif not released:

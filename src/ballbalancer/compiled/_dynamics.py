@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._contact import add_contact_forces, close_resting
 from ._jit import jit
 from ._kernels import drive_torque, linearization, mass, mass_forcing
 from ._linalg import cholesky_factor, cholesky_solve_columns, cholesky_substitute
@@ -32,7 +33,8 @@ _substitute_inline = jit(cholesky_substitute.py_func, inline=True)
 
 @jit(internal=True)
 def new_workspace(size):
-    """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor (all C-contiguous;
+    """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor, and the factor of
+    the motor-driven system's augmented mass matrix (:func:`motor_rhs`; all C-contiguous:
     views of one block would be typed non-contiguous by numba and run 1.5x slower)."""
     return (
         np.empty(size),
@@ -41,6 +43,7 @@ def new_workspace(size):
         np.empty((size, size)),
         np.empty(size),
         np.empty((size, size)),
+        np.empty((size + 1, size + 1)),
     )
 
 
@@ -58,7 +61,7 @@ def accelerations(kernels, q, u, p, omega_d, out, mass_matrix, forcing, factor):
 def rhs(kernels, y, p, omega_d, dy, scratch):
     """First-order form: y = (q, u), dy/dt = (u, M⁻¹ f); ``scratch`` from
     :func:`new_workspace`.  False if M is not positive definite."""
-    q, u, acc, mass_matrix, forcing, factor = scratch
+    q, u, acc, mass_matrix, forcing, factor = scratch[:6]
     size = q.shape[0]
     for i in range(size):
         q[i] = y[i]
@@ -71,15 +74,17 @@ def rhs(kernels, y, p, omega_d, dy, scratch):
 
 
 @jit(internal=True)
-def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch):
+def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch, augmented):
     """First-order form with the spin free, y = (q, φ, q̇, ω) (``MotorDrive``): ω̇ and q̈
     from the augmented system [[M, b], [bᵀ, J + J_d]] [q̈; ω̇] = [f₀; T_m − T_f − τ₀].
 
     The model gives it without a new derivation: f(ω̇) = f₀ − b ω̇ is affine in ω̇, and the
     torque that holds ω(t), τ(q̈, ω̇) = τ₀ + b·q̈ + J ω̇ (``derive_drive_torque``), has the
     same coupling b — the mixed entries of the symmetric mass matrix of (q, φ).  ``p`` gets
-    ω in ``omega_slot``.  False if M or the augmented system is not positive definite."""
-    q, u, acc, mass_matrix, forcing, factor = scratch
+    ω in ``omega_slot``.  With ``augmented`` the augmented matrix's Cholesky factor is left in
+    the last array of ``scratch`` (for the contact forces of :mod:`._contact`).  False if M
+    or the augmented system is not positive definite."""
+    q, u, acc, mass_matrix, forcing, factor = scratch[:6]
     size = q.shape[0]
     omega = y[2 * size + 1]
     for i in range(size):
@@ -104,6 +109,14 @@ def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch):
     held = tau[0]  # τ₀
     drive_torque(kernels, q, u, acc, p, 1.0, tau)
     inertia = tau[0] - held + drive.inertia  # J + J_d
+    if augmented:
+        whole = np.empty((size + 1, size + 1))
+        whole[:size, :size] = mass_matrix
+        whole[:size, size] = coupling
+        whole[size, :size] = coupling
+        whole[size, size] = inertia
+        if not cholesky_factor(whole, scratch[6]):
+            return False
     load = held
     for i in range(size):
         inertia -= coupling[i] * shift[i]
@@ -126,16 +139,25 @@ def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch):
 
 
 @jit
-def motor_samples(kernels, states, p, omega_slot, drive, out):
+def motor_samples(kernels, states, p, omega_slot, drive, contact, out):
     """ω̇ at each motor-driven state (rows of ``states``, (q, φ, q̇, ω)) into ``out``;
-    False if the system is singular at some sample."""
+    with ``contact`` (else None) the forces of the pairs touching at rest at each sample act
+    (its ``closed`` flags are overwritten).  False if the system is singular at some
+    sample."""
     local = p.copy()
     width = states.shape[1]
     scratch = new_workspace(width // 2 - 1)
     dy = np.empty(width)
     for k in range(states.shape[0]):
-        if not motor_rhs(kernels, states[k], local, omega_slot, drive, dy, scratch):
+        touching = contact is not None
+        if not motor_rhs(kernels, states[k], local, omega_slot, drive, dy, scratch, touching):
             return False
+        if contact is not None:
+            for j in range(contact.closed.shape[0]):
+                contact.closed[j] = False
+            close_resting(contact, states[k], width // 2)
+            if not add_contact_forces(contact, scratch[6], dy[width // 2 :]):
+                return False
         out[k] = dy[width - 1]
     return True
 

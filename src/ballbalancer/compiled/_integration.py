@@ -116,7 +116,7 @@ class Run(NamedTuple):
     """What :meth:`~ballbalancer.compiled.CompiledModel.integrate` integrates: from (0, y)
     to t_end, samples at t_eval, parameters p, the speed profile and the controls; with a
     ``drive`` the speed is not imposed: y is (q, φ, q̇, ω) and the profile only gives ω(0);
-    with a ``contact`` set the balls touch (:mod:`._contact`; prescribed speed only)."""
+    with a ``contact`` set the balls touch (:mod:`._contact`)."""
 
     y: np.ndarray
     t_end: float

@@ -57,6 +57,7 @@ TASKS: dict[str, tuple[str, ...]] = {
     "continue": ("equilibria", "continuation"),
     "drive": ("transient",),
     "contact": ("transient",),
+    "drive+contact": ("transient",),
 }
 _DESCRIPTIONS = {
     "equilibria": "the equilibrium solver",
@@ -64,6 +65,7 @@ _DESCRIPTIONS = {
     "continue": "the continuation solver",
     "drive": "the integrator with a motor",
     "contact": "the integrator with ball contact",
+    "drive+contact": "the integrator with a motor and ball contact",
 }
 
 
@@ -339,7 +341,9 @@ class CompiledModel:
         """DOP853 over ``run`` (:func:`._dop853.integrate`): ``run.y`` is updated in place to
         the state reached, ``out`` (samples at ``run.t_eval``) and ``step_times`` filled."""
         task = "simulate" if run.drive is None else "drive"
-        kernels = self._ready("contact" if run.contact is not None else task)
+        if run.contact is not None:
+            task = "contact" if run.drive is None else "drive+contact"
+        kernels = self._ready(task)
         settings = _typed(run.profile), _typed(run.steps), _typed(run.settle)
         t_span = 0.0, float(run.t_end)
         drive = None if run.drive is None else _typed(run.drive)
@@ -359,16 +363,22 @@ class CompiledModel:
         return Integration(*result)
 
     def motor_accelerations(
-        self, states: np.ndarray, params: np.ndarray, drive: MotorDrive
+        self,
+        states: np.ndarray,
+        params: np.ndarray,
+        drive: MotorDrive,
+        contact: ContactSet | None = None,
     ) -> np.ndarray | None:
-        """ω̇ at motor-driven states (rows (q, φ, q̇, ω)): :func:`._dynamics.motor_samples`;
-        None if the system is singular at some state."""
-        kernels = self._ready("drive")
+        """ω̇ at motor-driven states (rows (q, φ, q̇, ω)): :func:`._dynamics.motor_samples`,
+        with the forces of the pairs touching at rest when ``contact`` is given (its
+        ``closed`` flags are overwritten); None if the system is singular at some state."""
+        kernels = self._ready("drive" if contact is None else "drive+contact")
         out = np.empty(states.shape[0])
         omega = PARAMETERS["operation.speed"].index
         typed = _typed(drive)
-        ok = _dynamics.motor_samples(kernels, _matrix(states), _vec(params), omega, typed, out)
-        return out if ok else None
+        touching = None if contact is None else _typed(contact)
+        args = _matrix(states), _vec(params), omega, typed, touching
+        return out if _dynamics.motor_samples(kernels, *args, out) else None
 
     def torque_samples(
         self,
@@ -471,16 +481,32 @@ def _warm_drive(model: CompiledModel) -> None:
     model.motor_accelerations(np.zeros((0, width)), p, drive)
 
 
+def _empty_contact() -> ContactSet:
+    empty, index = np.zeros(0), np.zeros(0, np.int64)
+    events = np.zeros(EVENT_SLOTS, np.int64)
+    return ContactSet(index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), events)
+
+
+def _warm_drive_contact(model: CompiledModel) -> None:
+    width, p = 2 * model.size + 2, np.ones(len(model.layout.parameter_names()))
+    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
+    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
+    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
+    empty = np.zeros(0)
+    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty)
+    contact = _empty_contact()
+    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, drive, contact)
+    model.integrate(run, np.zeros((0, width)), empty)
+    model.motor_accelerations(np.zeros((0, width)), p, drive, contact)
+
+
 def _warm_contact(model: CompiledModel) -> None:
     width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
     profile = SpeedTable(np.zeros(1), np.ones(1), -1)
     steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
     settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
     empty = np.zeros(0)
-    index = np.zeros(0, np.int64)
-    contact = ContactSet(
-        index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), np.zeros(EVENT_SLOTS, np.int64)
-    )
+    contact = _empty_contact()
     run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, None, contact)
     model.integrate(run, np.zeros((0, width)), empty)
     model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
@@ -492,6 +518,7 @@ _WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
     "continue": _warm_continuation,
     "drive": _warm_drive,
     "contact": _warm_contact,
+    "drive+contact": _warm_drive_contact,
 }
 
 

@@ -17,6 +17,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .._status import RESULTS, IntegratorStatus
+from ..analysis import contact_pairs, contact_set, has_contact
 from ..case import Case
 from ..compiled import MotorDrive, Run, SettleControl, SpeedTable, StepControl, compile_model
 from ._profile import SpeedProfile
@@ -120,13 +121,19 @@ def simulate_driven(
     table = SpeedTable(np.zeros(1), np.array([omega0]), phase_slot(case))
     out = np.full((len(times), len(y)), np.nan)
     step_times = np.empty(min(options.max_steps, 100_000))
-    run = Run(y, float(t_end), times, params, table, *_controls(case, options, omega_scale), drive)
+    size = 5 + case.n_balls
+    pairs = contact_pairs(case, y[:size]) if has_contact(case) else None
+    contact = None if pairs is None else contact_set(pairs, omega_scale)
+    controls = _controls(case, options, omega_scale)
+    run = Run(y, float(t_end), times, params, table, *controls, drive, contact)
     done = model.integrate(run, out, step_times)
     kept = out[: done.samples]
-    size = 5 + case.n_balls
     states = np.concatenate([kept[:, :size], kept[:, size + 1 : 2 * size + 1]], axis=1)
     omega = kept[:, -1]
-    omega_dot = model.motor_accelerations(kept, params, drive)
+    probe = None  # a copy: the samples' contacts do not count as the run's events
+    if contact is not None:
+        probe = contact._replace(closed=contact.closed.copy(), events=contact.events.copy())
+    omega_dot = model.motor_accelerations(kept, params, drive, probe)
     status, message = done.status.result, done.status.message
     if done.status.stiff:
         message += " (no stiff fallback with a motor: try a smaller rtol or max_step)"
@@ -157,4 +164,6 @@ def simulate_driven(
         method="dop853",
         step_times=step_times[: min(done.accepted, len(step_times))],
         spin_angle=kept[:, size],
+        contact=pairs,
+        contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
     )

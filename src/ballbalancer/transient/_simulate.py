@@ -127,11 +127,6 @@ def simulate(
     >>> run.status.name, run.states.shape
     ('successful', (5, 14))
     """
-    if case.motor is not None and has_contact(case):
-        raise ValueError(
-            "drive.type 'motor': balls with a ball_radius touch, and ball contact is not yet "
-            "resolved with a motor-driven spin; leave out ball_radius or use a prescribed speed"
-        )
     if case.motor is not None:  # the spin is free: its speed is computed, not imposed
         if profile is not None:
             raise ValueError("profile: a motor drives this case ([drive] type = 'motor')")
