@@ -125,10 +125,11 @@ def contact_pairs(case: Case, q: np.ndarray) -> ContactPairs:
     )
 
 
-def contact_set(pairs: ContactPairs, rate_scale: float) -> ContactSet:
+def contact_set(pairs: ContactPairs, rate_scale: float, coordinates: int) -> ContactSet:
     """The compiled integrator's :class:`~ballbalancer.compiled.ContactSet` of ``pairs``,
     every pair open (the integrator closes the touching ones at the start);
-    ``rate_scale`` (rad/s, e.g. ω) sets the capture speed."""
+    ``rate_scale`` (rad/s, e.g. ω) sets the capture speed; ``coordinates``: 5+n, or 6+n
+    with a motor (the size of its scratch factor)."""
     return ContactSet(
         pairs.first.copy(),
         pairs.second.copy(),
@@ -138,4 +139,5 @@ def contact_set(pairs: ContactPairs, rate_scale: float) -> ContactSet:
         CAPTURE_FRACTION * max(rate_scale, 1.0),
         np.zeros(len(pairs), dtype=bool),
         np.zeros(len(CONTACT_EVENTS), dtype=np.int64),
+        np.zeros((coordinates, coordinates)),
     )

@@ -124,9 +124,11 @@ def _fun(kernels, t, y, local, profile, out, scratch, drive, contact):
     if drive is not None:
         if profile.phase_slot >= 0:
             local[profile.phase_slot] = y[y.shape[0] // 2 - 1]  # φ
-        ok = motor_rhs(kernels, y, local, _OMEGA, drive, out, scratch, contact is not None)
-        if contact is not None and ok:
-            ok = add_contact_forces(contact, scratch[6], out[y.shape[0] // 2 :])
+        if contact is None:
+            return motor_rhs(kernels, y, local, _OMEGA, drive, out, scratch, np.empty((0, 0)))
+        ok = motor_rhs(kernels, y, local, _OMEGA, drive, out, scratch, contact.factor)
+        if ok:
+            ok = add_contact_forces(contact, contact.factor, out[y.shape[0] // 2 :])
             if not ok:
                 contact.events[EVENT_FAILURES] += 1
         return ok
@@ -146,7 +148,7 @@ def _fun(kernels, t, y, local, profile, out, scratch, drive, contact):
     return ok
 
 
-@jit(internal=True)
+@jit(inline=True)
 def _failure(contact):
     """Why a right-hand side failed: the mass matrix, or a contact problem."""
     if contact is not None and contact.events[EVENT_FAILURES] > 0:
@@ -155,24 +157,11 @@ def _failure(contact):
 
 
 @jit(internal=True)
-def _dense_output(
-    kernels, t, h, y, y_new, f_new, local, profile, stages, work, dense, scratch, drive, contact
-):
-    """The interpolant's extra stages and Hairer's dense output rows of the step just
-    taken (t, h, y → y_new); the number of right-hand sides evaluated."""
-    for s in range(_N_STAGES + 1, _N_EXTENDED):
-        _combine(stages, _A[s], h, y, work)
-        _fun(kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact)
-    _dense_rows(h, y, y_new, f_new, stages, dense)
-    return _N_EXTENDED - _N_STAGES - 1
-
-
-@jit(internal=True)
 def _after_contact_event(kernels, t, y, f, local, profile, scratch, drive, contact, impact):
     """At the end of a step: resolve the impact at (t, y) (``impact``) or open the parted
     contacts; f = dy/dt afterwards.  False if a contact problem has no solution."""
     size = y.shape[0] // 2  # coordinates: q, or (q, φ) with a motor
-    factor = scratch[5] if drive is None else scratch[6]  # of M, or of the augmented matrix
+    factor = scratch[5] if drive is None else contact.factor  # M's, or the augmented one's
     released = False
     if not impact:
         released = release_contacts(contact, y, size)
@@ -405,21 +394,24 @@ def integrate(
         if accepted < step_times.shape[0]:
             step_times[accepted] = t_new
         accepted += 1
-        have_dense = False
+        overlap = False  # an open gap closed within the step: find the impact
+        if contact is not None:
+            overlap = open_gap_negative(contact, y_new)
         impact = False
-        if contact is not None and open_gap_negative(contact, y_new):
-            args = (local, profile, stages, work, dense, scratch, drive, contact)
-            nfev += _dense_output(kernels, t, h, y, y_new, f_new, *args)
-            have_dense = True
-            x = earliest_impact(contact, y, y_new, dense)
-            if x >= 0.0:  # the step ends at the impact
-                impact = True
-                t_new = t + x * h
-                _interpolate(t_new, t, h, y, dense, y_new)
-        if sample < n_samples and t_eval[sample] <= t_new:
-            if not have_dense:
-                args = (local, profile, stages, work, dense, scratch, drive, contact)
-                nfev += _dense_output(kernels, t, h, y, y_new, f_new, *args)
+        if overlap or (sample < n_samples and t_eval[sample] <= t_new):
+            for s in range(_N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
+                _combine(stages, _A[s], h, y, work)
+                _fun(
+                    kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact
+                )
+            _dense_rows(h, y, y_new, f_new, stages, dense)
+            nfev += _N_EXTENDED - _N_STAGES - 1
+            if overlap:
+                x = earliest_impact(contact, y, y_new, dense)
+                if x >= 0.0:  # the step ends at the impact
+                    impact = True
+                    t_new = t + x * h
+                    _interpolate(t_new, t, h, y, dense, y_new)
             while sample < n_samples and t_eval[sample] <= t_new:
                 _interpolate(t_eval[sample], t, h, y, dense, out_y[sample])
                 sample += 1

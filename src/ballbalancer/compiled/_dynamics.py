@@ -33,8 +33,7 @@ _substitute_inline = jit(cholesky_substitute.py_func, inline=True)
 
 @jit(internal=True)
 def new_workspace(size):
-    """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor, and the factor of
-    the motor-driven system's augmented mass matrix (:func:`motor_rhs`; all C-contiguous:
+    """Scratch arrays for :func:`rhs`: q, u, q̈, M, f, Cholesky factor (all C-contiguous;
     views of one block would be typed non-contiguous by numba and run 1.5x slower)."""
     return (
         np.empty(size),
@@ -43,7 +42,6 @@ def new_workspace(size):
         np.empty((size, size)),
         np.empty(size),
         np.empty((size, size)),
-        np.empty((size + 1, size + 1)),
     )
 
 
@@ -61,7 +59,7 @@ def accelerations(kernels, q, u, p, omega_d, out, mass_matrix, forcing, factor):
 def rhs(kernels, y, p, omega_d, dy, scratch):
     """First-order form: y = (q, u), dy/dt = (u, M⁻¹ f); ``scratch`` from
     :func:`new_workspace`.  False if M is not positive definite."""
-    q, u, acc, mass_matrix, forcing, factor = scratch[:6]
+    q, u, acc, mass_matrix, forcing, factor = scratch
     size = q.shape[0]
     for i in range(size):
         q[i] = y[i]
@@ -81,10 +79,10 @@ def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch, augmented):
     The model gives it without a new derivation: f(ω̇) = f₀ − b ω̇ is affine in ω̇, and the
     torque that holds ω(t), τ(q̈, ω̇) = τ₀ + b·q̈ + J ω̇ (``derive_drive_torque``), has the
     same coupling b — the mixed entries of the symmetric mass matrix of (q, φ).  ``p`` gets
-    ω in ``omega_slot``.  With ``augmented`` the augmented matrix's Cholesky factor is left in
-    the last array of ``scratch`` (for the contact forces of :mod:`._contact`).  False if M
-    or the augmented system is not positive definite."""
-    q, u, acc, mass_matrix, forcing, factor = scratch[:6]
+    ω in ``omega_slot``.  A non-empty ``augmented`` ((size+1)², else (0, 0)) receives the
+    augmented matrix's Cholesky factor (for the contact forces of :mod:`._contact`).  False
+    if M or the augmented system is not positive definite."""
+    q, u, acc, mass_matrix, forcing, factor = scratch
     size = q.shape[0]
     omega = y[2 * size + 1]
     for i in range(size):
@@ -109,13 +107,13 @@ def motor_rhs(kernels, y, p, omega_slot, drive, dy, scratch, augmented):
     held = tau[0]  # τ₀
     drive_torque(kernels, q, u, acc, p, 1.0, tau)
     inertia = tau[0] - held + drive.inertia  # J + J_d
-    if augmented:
+    if augmented.shape[0] > 0:
         whole = np.empty((size + 1, size + 1))
         whole[:size, :size] = mass_matrix
         whole[:size, size] = coupling
         whole[size, :size] = coupling
         whole[size, size] = inertia
-        if not cholesky_factor(whole, scratch[6]):
+        if not cholesky_factor(whole, augmented):
             return False
     load = held
     for i in range(size):
@@ -148,15 +146,15 @@ def motor_samples(kernels, states, p, omega_slot, drive, contact, out):
     width = states.shape[1]
     scratch = new_workspace(width // 2 - 1)
     dy = np.empty(width)
+    augmented = np.empty((0, 0)) if contact is None else contact.factor
     for k in range(states.shape[0]):
-        touching = contact is not None
-        if not motor_rhs(kernels, states[k], local, omega_slot, drive, dy, scratch, touching):
+        if not motor_rhs(kernels, states[k], local, omega_slot, drive, dy, scratch, augmented):
             return False
         if contact is not None:
             for j in range(contact.closed.shape[0]):
                 contact.closed[j] = False
             close_resting(contact, states[k], width // 2)
-            if not add_contact_forces(contact, scratch[6], dy[width // 2 :]):
+            if not add_contact_forces(contact, contact.factor, dy[width // 2 :]):
                 return False
         out[k] = dy[width - 1]
     return True

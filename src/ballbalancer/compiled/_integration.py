@@ -65,7 +65,9 @@ class ContactSet(NamedTuple):
     (rad), restitution coefficient ``restitution_k`` for its impacts.  ``gap_tolerance``
     (rad): gaps this small touch; ``capture_speed`` (rad/s): approaches slower than this
     are plastic.  ``closed`` (one flag per pair, updated in place) marks the pairs in
-    persistent contact; ``events`` counts impacts, captures and releases (in place)."""
+    persistent contact; ``events`` counts impacts, captures and releases (in place).
+    ``factor``: scratch for a motor-driven run, the Cholesky factor of its augmented mass
+    matrix ((6+n)², written by the integrator; any shape at a prescribed speed)."""
 
     first: IndexArray
     second: IndexArray
@@ -75,6 +77,7 @@ class ContactSet(NamedTuple):
     capture_speed: float
     closed: FlagArray
     events: IndexArray
+    factor: np.ndarray
 
 
 class StepControl(NamedTuple):

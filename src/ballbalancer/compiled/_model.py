@@ -484,7 +484,8 @@ def _warm_drive(model: CompiledModel) -> None:
 def _empty_contact() -> ContactSet:
     empty, index = np.zeros(0), np.zeros(0, np.int64)
     events = np.zeros(EVENT_SLOTS, np.int64)
-    return ContactSet(index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), events)
+    factor = np.zeros((0, 0))
+    return ContactSet(index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), events, factor)
 
 
 def _warm_drive_contact(model: CompiledModel) -> None:

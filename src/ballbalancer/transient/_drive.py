@@ -123,7 +123,7 @@ def simulate_driven(
     step_times = np.empty(min(options.max_steps, 100_000))
     size = 5 + case.n_balls
     pairs = contact_pairs(case, y[:size]) if has_contact(case) else None
-    contact = None if pairs is None else contact_set(pairs, omega_scale)
+    contact = None if pairs is None else contact_set(pairs, omega_scale, size + 1)
     controls = _controls(case, options, omega_scale)
     run = Run(y, float(t_end), times, params, table, *controls, drive, contact)
     done = model.integrate(run, out, step_times)

@@ -162,7 +162,7 @@ def simulate(
     step_times = np.empty(min(options.max_steps, 100_000))
     y = y0.copy()
     pairs = contact_pairs(case, y0[: len(y0) // 2]) if touching else None
-    contact = None if pairs is None else contact_set(pairs, max(profile.speeds))
+    contact = None if pairs is None else contact_set(pairs, max(profile.speeds), len(y0) // 2)
     part = _Part("dop853", IntegratorStatus.REACHED_END, 0.0, 0, 0, 0, 0, -1.0)
     if options.method in ("auto", "dop853"):
         controls = integrator_controls(case, options, scale)
