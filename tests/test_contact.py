@@ -217,3 +217,18 @@ def test_overlapping_starts_and_unsupported_combinations_are_clear_errors() -> N
     assert rough.exit_code == 2 and "rolling_friction" in rough.stderr
     radau = runner.invoke(app, [*args, "--method", "radau"])
     assert radau.exit_code == 2 and "radau" in radau.stderr
+
+
+def test_ball_plot_and_report_show_the_chains(heavy_washer) -> None:
+    """The ball plot joins touching balls by one bar per pair; the report flags the pairs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ballbalancer.report._report import equilibria_table
+
+    found = find_equilibria(heavy_washer)
+    stable = found.stable[0]
+    figure = stable.plot_balls()
+    bars = [line for line in figure.axes[0].lines if line.get_linestyle() == "-"]
+    assert len(bars) == 1 + len(stable.contacts)  # the track circle and one bar per pair
+    assert "9 touching pairs" in equilibria_table(found)

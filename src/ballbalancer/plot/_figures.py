@@ -237,7 +237,8 @@ def plot_orbit(run: Trajectory, ax: Axes | None = None) -> Figure:
 
 
 def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Figure:
-    """Balls on the track (polar, angle β_i from the track axis x''')."""
+    """Balls on the track (polar, angle β_i from the track axis x'''); touching balls (a contact
+    equilibrium) joined by a bar labelled with their normal force."""
     fig, ax = _axes(ax, (4.5, 4.5), projection="polar")
     colour = {"stable": _STABLE, "unstable": _UNSTABLE}.get(equilibrium.stability.label, _MARGINAL)
     planes = equilibrium.by_plane(np.asarray(equilibrium.beta))
@@ -246,6 +247,14 @@ def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Fig
         label = "balls" if len(planes) == 1 else f"plane {j}"
         marker = "osD^v"[(j - 1) % 5]
         ax.plot(betas, np.full(len(betas), j), marker, ms=12, color=colour, label=label)
+    forces = np.asarray(
+        equilibrium.contact_forces if equilibrium.contact_forces is not None else []
+    )
+    for (first, second), force in zip(equilibrium.contacts or (), forces, strict=True):
+        a, b = planes[first[0] - 1][first[1] - 1], planes[second[0] - 1][second[1] - 1]
+        middle = a + 0.5 * math.remainder(b - a, 2 * math.pi)  # touching: a bar, the force
+        ax.plot([a, b], [first[0], second[0]], "-", color="k", lw=3, alpha=0.6)
+        ax.annotate(f"{force:.3g} N", (middle, first[0] + 0.12), fontsize=6, ha="center")
     polar = cast("PolarAxes", ax)
     polar.set_rticks([])
     polar.set_rlim(0, len(planes) + 0.2)

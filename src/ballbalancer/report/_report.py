@@ -21,7 +21,7 @@ import sympy as sp
 from matplotlib.figure import Figure
 
 from .. import __version__
-from ..analysis import EquilibriumSet, continuation, find_equilibria, response_curve
+from ..analysis import Equilibrium, EquilibriumSet, continuation, find_equilibria, response_curve
 from ..case import Case, Layout, flatten, parameter
 from ..model import appendix_13, symbols_for
 from ..plot import (
@@ -34,7 +34,7 @@ from ..plot import (
 )
 from ..transient import IntegratorOptions, SpeedProfile, simulate
 
-__all__ = ["REPORT_STEPS", "build_report"]
+__all__ = ["REPORT_STEPS", "build_report", "equilibria_table"]
 
 REPORT_STEPS = (
     "equations",
@@ -148,7 +148,15 @@ def _per_plane(values: np.ndarray, layout: Layout, fmt: Callable[[float], str]) 
     return " | ".join(", ".join(fmt(v) for v in part) for part in layout.split(values))
 
 
-def _equilibria_table(found: EquilibriumSet) -> str:
+def _chains(e: Equilibrium) -> str:
+    """The flag of a contact equilibrium: its touching pairs and the largest normal force."""
+    if not e.contacts or e.contact_forces is None:
+        return ""
+    return f" {len(e.contacts)} touching pairs (max {max(e.contact_forces):.3g} N)"
+
+
+def equilibria_table(found: EquilibriumSet) -> str:
+    """The HTML table of the equilibria of the report (contact equilibria flag their pairs)."""
     rows = []
     layout = found.case.layout
     for k, e in enumerate(found.equilibria, 1):
@@ -159,7 +167,7 @@ def _equilibria_table(found: EquilibriumSet) -> str:
             f"<td>{_per_plane(e.beta, layout, lambda b: f'{math.degrees(b):.2f}')}</td>"
             f"<td>{_per_plane(e.d, layout, lambda d: f'{d:.1e}')}</td><td>{e.residual:.1e}</td>"
             f"<td>{'balanced' if e.balanced else ''}"
-            f"{' degenerate' if e.degenerate else ''}</td></tr>"
+            f"{' degenerate' if e.degenerate else ''}{_chains(e)}</td></tr>"
         )
     return (
         "<table><tr><th>#</th><th>stability</th><th>max Re λ [1/s]</th><th>whirl [µm]</th>"
@@ -238,7 +246,7 @@ def build_report(
 <h2>Case</h2>{_case_table(case)}
 <h2>Equations</h2>{equations}
 <h2>Errata</h2>{errata}
-<h2>Equilibria</h2><p>{html.escape(found.message)}. {summary}</p>{_equilibria_table(found)}
+<h2>Equilibria</h2><p>{html.escape(found.message)}. {summary}</p>{equilibria_table(found)}
 <div class="figure" id="fig-balls">{balls}</div>
 <h2>Response versus speed</h2><div class="figure" id="fig-response">{
         _svg(plot_response(curve))
