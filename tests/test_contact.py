@@ -232,3 +232,13 @@ def test_ball_plot_and_report_show_the_chains(heavy_washer) -> None:
     bars = [line for line in figure.axes[0].lines if line.get_linestyle() == "-"]
     assert len(bars) == 1 + len(stable.contacts)  # the track circle and one bar per pair
     assert "9 touching pairs" in equilibria_table(found)
+
+
+def test_continuation_of_touching_balls_is_a_status_not_a_result(heavy_washer) -> None:
+    """The arclength continuation follows free balls; chain equilibria are not zeros of their
+    equations (tried: 16 one-point branches, all ending in step underflow). It now says so."""
+    from ballbalancer.analysis import continuation
+
+    found = continuation(heavy_washer, "operation.speed", 40.0, 80.0)
+    assert found.status.name == "contact_not_continued" and not found.branches
+    assert "find_equilibria" in found.message

@@ -24,6 +24,10 @@ class RESULTS(enum.Enum):
     blow_up = "the solution grew without bound"
     interrupted = "interrupted by the user"
     contact_failed = "the ball contact problem had no solution at a state reached"
+    contact_not_continued = (
+        "not continued: the balls touch (ball_radius), and continuation follows the branches of "
+        "free balls only"
+    )
     time_periodic = (
         "no steady states: the equations depend on the spin angle (anisotropic bearings or "
         "transverse gravity), so the motion settles, at best, on periodic orbits"

@@ -30,6 +30,7 @@ from ..case import Case
 from ..case import parameter as case_parameter
 from ..compiled import ArclengthProblem, TraceControls, TracedPoints, compile_model
 from ._branches import Bifurcation, Branch, BranchSet, ContinuationOptions
+from ._contact import has_contact
 from ._equilibria import canonical_states, find_equilibria, scaled_distances
 from ._scales import scales_of
 from ._stability import classify
@@ -264,9 +265,16 @@ def continuation(
     started = time.perf_counter()
     if not (np.isfinite(start) and np.isfinite(stop)) or start == stop:
         raise ValueError(f"range [{start!r}, {stop!r}]: must be two different finite values")
-    if case.layout.periodic:
-        message = f"{RESULTS.time_periodic.value}; layout {case.layout.key}: nothing to continue"
-        status = RESULTS.time_periodic
+    if case.layout.periodic or has_contact(case):
+        if case.layout.periodic:
+            status = RESULTS.time_periodic
+            message = f"{status.value}; layout {case.layout.key}: nothing to continue"
+        else:  # chain equilibria are not zeros of the free balls' equations
+            status = RESULTS.contact_not_continued
+            message = (
+                f"{status.value}; find_equilibria (equilibria, sweep, response_curve) finds "
+                "every contact equilibrium at each parameter value"
+            )
         span = (float(start), float(stop))
         return BranchSet(case, parameter, *span, (), (), status, message, 0.0, options)
     tracer = _Tracer(case, parameter, start, stop, options)
