@@ -242,3 +242,15 @@ def test_continuation_of_touching_balls_is_a_status_not_a_result(heavy_washer) -
     found = continuation(heavy_washer, "operation.speed", 40.0, 80.0)
     assert found.status.name == "contact_not_continued" and not found.branches
     assert "find_equilibria" in found.message
+
+
+def test_friction_with_touching_balls_is_refused_not_miscomputed(heavy_washer) -> None:
+    """The friction zone of free balls would let touching balls overlap: refused, and the
+    response curve leaves its friction band out."""
+    from ballbalancer.analysis import friction_zone, response_curve
+
+    rough = heavy_washer.with_overrides({"balancer.balls": 3, "balancer.rolling_friction": 0.01})
+    with pytest.raises(ValueError, match="touch"):
+        friction_zone(rough)
+    curve = response_curve(rough, [60.0])
+    assert "friction_worst_whirl" not in curve

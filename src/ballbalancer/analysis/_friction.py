@@ -30,6 +30,7 @@ from .._status import RESULTS
 from ..case import Case
 from ..compiled import CompiledModel, compile_model
 from ._ball_geometry import ball_frames
+from ._contact import has_contact
 from ._equilibria import find_equilibria
 from ._equilibrium_set import Equilibrium
 
@@ -187,8 +188,14 @@ def friction_zone(case: Case, centre: Equilibrium | None = None) -> FrictionZone
     Raises
     ------
     ValueError
-        If no centre is given and the case has no stable equilibrium.
+        If no centre is given and the case has no stable equilibrium, or if its balls
+        touch (a ``ball_radius``: the rest zone of pressed chains is not computed yet).
     """
+    if has_contact(case):
+        raise ValueError(
+            "friction_zone: balls with a ball_radius touch, and the rest zone of touching "
+            "balls (chains pressed together, with friction) is not computed yet"
+        )
     if centre is None:
         stable = find_equilibria(case).stable
         if not stable:
