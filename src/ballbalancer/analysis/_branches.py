@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -11,6 +12,7 @@ from .._names import ROTOR_COORDINATE_NAMES
 from .._results import ReadOnlyArrays
 from .._status import RESULTS
 from ..case import Case, flatten
+from ._scales import scales_of
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -65,17 +67,38 @@ class ContinuationOptions:
 
 @dataclass(frozen=True, eq=False)
 class Bifurcation(ReadOnlyArrays):
-    """A fold (limit point), Hopf point or branch point on a branch, located by bisection."""
+    """A fold (limit point), Hopf point or branch point on a branch, located by bisection.
+
+    A Hopf point also has its crossing ``frequency`` |Im λ| (rad/s) and the first Lyapunov
+    coefficient ``lyapunov`` l₁ (:func:`._hopf.first_lyapunov_coefficient`, in the state's
+    natural scales): l₁ < 0 supercritical (a stable cycle is born where the equilibrium
+    turns unstable), l₁ > 0 subcritical; NaN for the other kinds."""
 
     type: BifurcationType
     parameter: float
     branch: int
     state: np.ndarray
     eigenvalues: np.ndarray
+    frequency: float = math.nan
+    lyapunov: float = math.nan
+
+    @property
+    def criticality(self) -> str | None:
+        """``"supercritical"`` or ``"subcritical"`` for a Hopf point (None otherwise, or
+        l₁ = 0: degenerate)."""
+        if self.type != "hopf" or not math.isfinite(self.lyapunov) or self.lyapunov == 0:
+            return None
+        return "supercritical" if self.lyapunov < 0 else "subcritical"
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"type": self.type, "param": self.parameter, "branch": self.branch}
         out["state"] = _state_dict(self.state)
+        if self.type == "hopf":
+            out |= {
+                "frequency": self.frequency,
+                "lyapunov_coefficient": self.lyapunov,
+                "criticality": self.criticality,
+            }
         return out
 
 
@@ -134,6 +157,31 @@ class BranchSet:
     wall_time: float
     options: ContinuationOptions
 
+    def balanced_onsets(self) -> list[float]:
+        """Where a branch of balanced states (whirl ≤ 5e-2 of the eccentricity, or of the
+        length scale without one) becomes stable as the parameter increases: between two
+        consecutive points of such a branch, unstable then stable, the located bifurcation
+        between them if there is one, else their midpoint; sorted."""
+        e = self.case.rotor.eccentricity
+        limit = 5e-2 * (e if e > 0 else scales_of(self.case).length)
+        onsets = []
+        for index, branch in enumerate(self.branches):
+            balanced = branch.whirl_radius <= limit
+            for k in range(len(branch) - 1):
+                if not (balanced[k] and balanced[k + 1]):
+                    continue
+                pair = [(branch.parameter[j], branch.stability[j]) for j in (k, k + 1)]
+                (lo, lo_label), (hi, hi_label) = sorted(pair)
+                if lo_label == "stable" or hi_label != "stable":
+                    continue
+                between = [
+                    b.parameter
+                    for b in self.bifurcations
+                    if b.branch == index and lo <= b.parameter <= hi
+                ]
+                onsets.append(float(between[0]) if between else float(0.5 * (lo + hi)))
+        return sorted(onsets)
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract of ``ballbalancer continue --json``."""
         return {
@@ -142,6 +190,7 @@ class BranchSet:
             "torsional_damping_frame": self.case.layout.torsional_damping_frame,
             "branches": [b.to_dict() for b in self.branches],
             "bifurcations": [b.to_dict() for b in self.bifurcations],
+            "balanced_onsets": self.balanced_onsets(),
             "status": self.status.name,
             "message": self.message,
         }

@@ -26,12 +26,13 @@ from functools import partial
 import numpy as np
 
 from .._status import RESULTS, BranchEnd
-from ..case import Case
+from ..case import PARAMETERS, Case
 from ..case import parameter as case_parameter
 from ..compiled import ArclengthProblem, TraceControls, TracedPoints, compile_model
 from ._branches import Bifurcation, Branch, BranchSet, ContinuationOptions
 from ._contact import has_contact
 from ._equilibria import canonical_states, find_equilibria, scaled_distances
+from ._hopf import crossing_pair, first_lyapunov_coefficient
 from ._scales import scales_of
 from ._stability import classify
 
@@ -111,6 +112,17 @@ class _Tracer:
 
     def tangent_det(self, z: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
         return self.model.tangent(z, reference, self.problem)
+
+    def lyapunov(self, q: np.ndarray, lam: float) -> tuple[float, float]:
+        """(l₁, ω) at the Hopf point (q, λ): the compiled right-hand side at rest, in the
+        state's natural scales (lengths L, angles 1 rad, their rates × ω)."""
+        p = self.problem.p.copy()
+        p[self.problem.parameter_index] = lam
+        y = np.concatenate([q, np.zeros(self.size)])
+        omega = float(p[PARAMETERS["operation.speed"].index])
+        scale = np.concatenate([self.scales.variable, self.scales.variable * max(omega, 1.0)])
+        jacobian = self.model.state_matrix(y, p)
+        return first_lyapunov_coefficient(lambda x: self.model.rhs(x, p), y, jacobian, scale)
 
 
 def _upper_half(spectrum: np.ndarray) -> np.ndarray:
@@ -207,8 +219,37 @@ def _bifurcations(
             if point is None:
                 continue
             q, lam = tracer.physical(point)
-            found.append(Bifurcation(kind, lam, branch, q, tracer.spectra(point[None, :])[0]))  # type: ignore[arg-type]
+            spectrum = tracer.spectra(point[None, :])[0]
+            if kind != "hopf":
+                found.append(Bifurcation(kind, lam, branch, q, spectrum))  # type: ignore[arg-type]
+                continue
+            if crossing_pair(spectrum) is None:
+                continue  # real eigenvalues met or crossed there: no Hopf point
+            lyapunov, frequency = tracer.lyapunov(q, lam)
+            found.append(Bifurcation("hopf", lam, branch, q, spectrum, frequency, lyapunov))
     return found
+
+
+def _distinct(tracer: _Tracer, found: list[Bifurcation]) -> list[Bifurcation]:
+    """One of each bifurcation found on several branches (the same kind, λ to 1e-6 of its
+    size and the same state to 1e-6, scaled), sorted by λ."""
+    kept: list[Bifurcation] = []
+    for b in sorted(found, key=lambda b: b.parameter):
+        same = [
+            o
+            for o in kept
+            if o.type == b.type
+            and abs(o.parameter - b.parameter) <= 1e-6 * max(abs(b.parameter), 1e-300)
+            and _nearest(
+                [canonical_states(o.state[None, :], tracer.case.layout.planes)[0]],
+                canonical_states(b.state[None, :], tracer.case.layout.planes)[0],
+                tracer,
+            )
+            <= 1e-6
+        ]
+        if not same:
+            kept.append(b)
+    return kept
 
 
 def _crossings(tracer: _Tracer, z: np.ndarray, lam: float) -> list[np.ndarray]:
@@ -331,7 +372,7 @@ def continuation(
         float(start),
         float(stop),
         tuple(branches),
-        tuple(sorted(bifurcations, key=lambda b: b.parameter)),
+        tuple(_distinct(tracer, bifurcations)),
         status,
         message,
         time.perf_counter() - started,

@@ -79,9 +79,15 @@ def continue_command(
         console = wide_console()
         console.print(branches_table(found))
         for b in found.bifurcations:
+            detail = ""
+            if b.type == "hopf":
+                detail = f", ω_H = {b.frequency:.6g} rad/s, l₁ = {b.lyapunov:.4g} ({b.criticality})"
             console.print(
                 f"{b.type:>12} at {found.parameter} = {b.parameter:.10g} (branch {b.branch})"
+                + detail
             )
+        for onset in found.balanced_onsets():
+            console.print(f"the balanced state becomes stable at {found.parameter} = {onset:.10g}")
         console.print(f"status: {found.status.name} — {found.message} ({found.wall_time:.2f} s)")
     if not found.status.success:
         raise typer.Exit(code=1)
