@@ -157,6 +157,7 @@ def test_ten_ball_washer_never_overlaps_and_ends_in_the_stable_chain(heavy_washe
     assert len(summary["touching_at_end"]) == 9  # one chain
     stable = [e for e in find_equilibria(heavy_washer) if e.stability.label == "stable"]
     assert len(stable) == 1 and len(stable[0].contacts) == 9
+    assert run.outcome is not None and run.outcome.stability == "stable"  # the chain's verdict
     final = run.final_state[:15]
     np.testing.assert_allclose(final[:5], stable[0].coordinates[:5], atol=1e-6 * 5e-3)
     np.testing.assert_allclose(np.sort(angles[-1]), np.sort(stable[0].beta), atol=1e-6)

@@ -12,6 +12,7 @@ from ._contact import ContactPairs as ContactPairs
 from ._contact import contact_pairs as contact_pairs
 from ._contact import contact_set as contact_set
 from ._contact import has_contact as has_contact
+from ._contact_equilibria import contact_state_at as contact_state_at
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index
 from ._equilibria import canonical_states as canonical_states

@@ -37,7 +37,13 @@ from ..compiled import CompiledModel
 from ._scales import Scales
 from ._stability import Stability, classify
 
-__all__ = ["ContactState", "chain_configurations", "contact_states", "free_state_gaps"]
+__all__ = [
+    "ContactState",
+    "chain_configurations",
+    "contact_state_at",
+    "contact_states",
+    "free_state_gaps",
+]
 
 _START_PHASES = 6  # rotations of the chain lattice tried per configuration
 _MAX_CONFIGURATIONS = 4096  # across planes; beyond it the search says it was cut short
@@ -309,3 +315,58 @@ def _merge(found: list[ContactState], state: ContactState, scales: Scales) -> li
 
 def _sorted_balls(q: np.ndarray) -> np.ndarray:
     return np.sort(np.mod(q[5:], 2 * math.pi))
+
+
+def contact_state_at(
+    case: Case,
+    model: CompiledModel,
+    params: np.ndarray,
+    q: np.ndarray,
+    scales: Scales,
+    tolerance: float = 1e-10,
+) -> ContactState | None:
+    """The contact equilibrium nearest coordinates q (e.g. where a transient came to rest):
+    the chains are the balls touching at q (gap ≤ 1e-9 rad), polished by the reduced Newton
+    solve; None if it does not converge or is no equilibrium (a chain pulls, balls
+    overlap).  Balls in order of their angles within each plane."""
+    sizes = []
+    start = 5
+    ordered = q.copy()
+    for plane in case.planes:
+        angles = np.mod(q[start : start + plane.balls], 2 * math.pi)
+        order = np.argsort(angles, kind="stable")
+        angles = angles[order]
+        if plane.contact:
+            gaps = (
+                np.diff(np.concatenate([angles, [angles[0] + 2 * math.pi]])) - plane.contact_angle
+            )
+            open_after = np.flatnonzero(gaps > 1e-9)
+            if len(open_after) == 0:
+                return None  # a closed ring of balls
+            first = (open_after[-1] + 1) % plane.balls  # a chain starts after an open gap
+            order = np.roll(order, -first)
+            angles = np.mod(q[start : start + plane.balls][order], 2 * math.pi)
+            touching = np.mod(np.diff(angles), 2 * math.pi) - plane.contact_angle <= 1e-9
+            chain_sizes, size = [], 1
+            for closed in touching:
+                if closed:
+                    size += 1
+                else:
+                    chain_sizes.append(size)
+                    size = 1
+            chain_sizes.append(size)
+            sizes.append(tuple(chain_sizes))
+        else:
+            sizes.append((1,) * plane.balls)
+        angles = q[start : start + plane.balls][order]
+        steps = np.mod(np.diff(angles), 2 * math.pi)  # counter-clockwise: no wrap inside
+        ordered[start : start + plane.balls] = angles[0] + np.concatenate([[0.0], np.cumsum(steps)])
+        start += plane.balls
+    reduction = _reduction(case, tuple(sizes))
+    z0 = np.linalg.lstsq(reduction.matrix, ordered - reduction.offset, rcond=None)[0]
+    solved = _newton(model, params, reduction, z0, scales, tolerance, 50)
+    if solved is None:
+        return None
+    z, norm = solved
+    force_scale = float(scales.residual[5]) if len(scales.residual) > 5 else 1.0
+    return _accept(case, model, params, reduction.coordinates(z), reduction, force_scale, norm)

@@ -20,6 +20,7 @@ from .._status import RESULTS, IntegratorStatus
 from ..analysis import contact_pairs, contact_set, has_contact
 from ..case import Case
 from ..compiled import MotorDrive, Run, SettleControl, SpeedTable, StepControl, compile_model
+from ._outcome import with_outcome
 from ._profile import SpeedProfile
 from ._setup import initial_vector, integrator_controls, phase_slot, sample_times, state_scales
 from ._trajectory import IntegratorOptions, Trajectory
@@ -144,26 +145,28 @@ def simulate_driven(
     settle_time = done.settle_time if done.settle_time >= 0 else math.nan
     if status is RESULTS.successful and not math.isnan(settle_time):
         message += f"; settled at t = {settle_time:.6g} s"
-    return Trajectory(
-        case=case,
-        profile=SpeedProfile.constant(max(omega0, 1e-300)),
-        options=options,
-        times=times[: done.samples],
-        states=states,
-        omega=omega,
-        omega_dot=np.asarray(omega_dot),
-        drive_torque=motor_torque(case, omega),
-        status=status,
-        message=message,
-        t_final=float(done.t),
-        settle_time=settle_time,
-        nfev=int(done.nfev),
-        n_steps=int(done.accepted),
-        n_rejected=int(done.rejected),
-        wall_time=time.perf_counter() - started,
-        method="dop853",
-        step_times=step_times[: min(done.accepted, len(step_times))],
-        spin_angle=kept[:, size],
-        contact=pairs,
-        contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+    return with_outcome(
+        Trajectory(
+            case=case,
+            profile=SpeedProfile.constant(max(omega0, 1e-300)),
+            options=options,
+            times=times[: done.samples],
+            states=states,
+            omega=omega,
+            omega_dot=np.asarray(omega_dot),
+            drive_torque=motor_torque(case, omega),
+            status=status,
+            message=message,
+            t_final=float(done.t),
+            settle_time=settle_time,
+            nfev=int(done.nfev),
+            n_steps=int(done.accepted),
+            n_rejected=int(done.rejected),
+            wall_time=time.perf_counter() - started,
+            method="dop853",
+            step_times=step_times[: min(done.accepted, len(step_times))],
+            spin_angle=kept[:, size],
+            contact=pairs,
+            contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+        )
     )

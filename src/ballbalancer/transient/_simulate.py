@@ -22,6 +22,7 @@ from ..analysis import contact_pairs, contact_set, friction_forces, has_contact,
 from ..case import PARAMETERS, Case
 from ..compiled import CompiledModel, Run, SpeedTable, compile_model
 from ._drive import simulate_driven
+from ._outcome import with_outcome
 from ._profile import SpeedProfile
 from ._setup import initial_vector, integrator_controls, phase_slot, sample_times, state_scales
 from ._trajectory import IntegratorOptions, Trajectory
@@ -230,29 +231,31 @@ def simulate(
     settle_time = part.settle if part.settle >= 0 else math.nan
     if not math.isnan(settle_time):
         message += f"; settled at t = {settle_time:.6g} s"
-    return Trajectory(
-        case=case,
-        profile=profile,
-        options=options,
-        times=t_eval[kept],
-        states=out[kept],
-        omega=torque[:, 0],
-        omega_dot=torque[:, 1],
-        drive_torque=torque[:, 2],
-        status=status,
-        message=message,
-        t_final=float(part.t),
-        settle_time=settle_time,
-        nfev=int(part.nfev),
-        n_steps=int(part.steps),
-        n_rejected=int(part.rejected),
-        wall_time=time.perf_counter() - started,
-        method=part.method,
-        step_times=step_times[: min(part.steps, len(step_times))]
-        if part.method == "dop853"
-        else np.empty(0),
-        contact=pairs,
-        contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+    return with_outcome(
+        Trajectory(
+            case=case,
+            profile=profile,
+            options=options,
+            times=t_eval[kept],
+            states=out[kept],
+            omega=torque[:, 0],
+            omega_dot=torque[:, 1],
+            drive_torque=torque[:, 2],
+            status=status,
+            message=message,
+            t_final=float(part.t),
+            settle_time=settle_time,
+            nfev=int(part.nfev),
+            n_steps=int(part.steps),
+            n_rejected=int(part.rejected),
+            wall_time=time.perf_counter() - started,
+            method=part.method,
+            step_times=step_times[: min(part.steps, len(step_times))]
+            if part.method == "dop853"
+            else np.empty(0),
+            contact=pairs,
+            contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+        )
     )
 
 

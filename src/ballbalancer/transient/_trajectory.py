@@ -21,6 +21,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from ._outcome import Outcome
+
 __all__ = ["IntegratorOptions", "Trajectory"]
 
 METHODS = ("auto", "dop853", "radau")
@@ -123,6 +125,9 @@ class Trajectory(ReadOnlyArrays):
         With touching balls (a ``ball_radius``): the neighbouring pairs
         (:class:`~ballbalancer.analysis.ContactPairs`) and how many impacts, captures,
         releases (and failed contact solves) the run had; None and zeros otherwise.
+    outcome
+        What the run ended on (:func:`~ballbalancer.transient.run_outcome`): at rest on an
+        equilibrium (with its stability) or not settled.
     """
 
     case: Case
@@ -148,6 +153,7 @@ class Trajectory(ReadOnlyArrays):
     contact_events: np.ndarray = field(
         default_factory=lambda: np.zeros(len(CONTACT_EVENTS), dtype=np.int64), repr=False
     )
+    outcome: Outcome | None = field(default=None, repr=False)
 
     @property
     def n_balls(self) -> int:
@@ -240,6 +246,7 @@ class Trajectory(ReadOnlyArrays):
             "drive": "motor" if self.driven else "prescribed",
             "drive_torque": float(self.drive_torque[-1]) if len(self.drive_torque) else None,
             "contact": self.contact_summary(),
+            "outcome": None if self.outcome is None else self.outcome.to_dict(),
         }
 
     def to_xarray(self) -> xr.Dataset:

@@ -1,0 +1,52 @@
+"""What a run ended on (issue 13, part 4, first step): the equilibrium a run rests on, with
+the stability the equilibrium search gives it, and never "settled" near an unstable one
+without saying so."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from ballbalancer import find_equilibria, reference_case, simulate
+from ballbalancer.cli import app
+
+
+def _same_state(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal rotor states and ball positions (sorted: the balls are interchangeable)."""
+    turn = np.abs(np.sort(np.mod(a[5:], 2 * np.pi)) - np.sort(np.mod(b[5:], 2 * np.pi)))
+    angles = np.minimum(turn, 2 * np.pi - turn).max()
+    return bool(np.abs(a[:5] - b[:5]).max() < 1e-9 and angles < 1e-7)
+
+
+def test_a_run_that_settles_names_the_stable_equilibrium() -> None:
+    case = reference_case()
+    run = simulate(case, 50.0, initial={"beta": np.radians([30.0, 75.0])})
+    outcome = run.outcome
+    assert outcome is not None and outcome.kind == "equilibrium"
+    assert outcome.stability == "stable"
+    (stable,) = find_equilibria(case).stable
+    assert _same_state(outcome.state, np.array(stable.coordinates))
+    assert outcome.max_real_eigenvalue == pytest.approx(stable.stability.max_real, rel=1e-8)
+
+
+def test_rest_near_an_unstable_equilibrium_is_said() -> None:
+    """Started on an unstable equilibrium the run rests (its departure grows from round-off):
+    the outcome is that equilibrium, unstable, and the message says it will leave."""
+    case = reference_case()
+    unstable = next(e for e in find_equilibria(case) if e.stability.label == "unstable")
+    y0 = np.concatenate([unstable.coordinates, np.zeros(7)])
+    run = simulate(case, 3.0, initial=y0)
+    assert run.outcome is not None and run.outcome.stability == "unstable"
+    assert "UNSTABLE" in run.message
+    assert run.outcome.max_real_eigenvalue == pytest.approx(unstable.stability.max_real, rel=1e-8)
+
+
+def test_a_short_run_is_not_settled_and_the_json_has_the_outcome() -> None:
+    runner = CliRunner()
+    result = runner.invoke(app, ["simulate", "examples/reference.toml", "--t-end", "0.5", "--json"])
+    assert result.exit_code == 0
+    outcome = json.loads(result.stdout)["outcome"]
+    assert outcome["kind"] == "not_settled"
