@@ -50,3 +50,24 @@ def test_a_short_run_is_not_settled_and_the_json_has_the_outcome() -> None:
     assert result.exit_code == 0
     outcome = json.loads(result.stdout)["outcome"]
     assert outcome["kind"] == "not_settled"
+
+
+def test_until_settled_goes_on_to_a_verdict() -> None:
+    """2 s from 30°/75° is not settled; extended to at most 60 s it rests on the stable
+    state, at the state a single 60 s run reaches (to 1e-9 m, 1e-7 rad), in one trajectory."""
+    from ballbalancer.transient import simulate_until_settled
+
+    case = reference_case()
+    start = {"beta": np.radians([30.0, 75.0])}
+    assert simulate(case, 2.0, initial=start).outcome.kind == "not_settled"  # type: ignore[union-attr]
+    run = simulate_until_settled(case, 2.0, 60.0, initial=start, samples=201)
+    assert run.outcome is not None and run.outcome.stability == "stable"
+    assert "until settled" in run.message and 8.0 < run.t_final < 60.0
+    assert np.all(np.diff(run.times) > 0) and len(run.times) == len(run.states)
+    single = simulate(case, run.t_final, initial=start)
+    assert _same_state(run.final_state[:7], single.final_state[:7])
+    runner = CliRunner()
+    args = ["simulate", "examples/reference.toml", "--t-end", "2", "--until-settled", "60"]
+    result = runner.invoke(app, [*args, "--initial", "beta=30 deg,75 deg", "--json"])
+    assert result.exit_code == 0
+    assert json.loads(result.stdout)["outcome"]["stability"] == "stable"

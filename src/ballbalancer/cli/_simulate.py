@@ -85,11 +85,21 @@ def simulate(
     method: Annotated[str, typer.Option("--method", help="auto, dop853 or radau.")] = "auto",
     samples: Annotated[int, typer.Option("--samples", help="Output samples.")] = 1001,
     stop_on_settle: Annotated[bool, typer.Option("--stop-on-settle")] = False,
+    until_settled: Annotated[
+        float | None,
+        typer.Option(
+            "--until-settled",
+            metavar="LIMIT",
+            help="Go on past --t-end, in pieces of --t-end seconds at the final speed, until "
+            "the run rests on an equilibrium that is not unstable, up to LIMIT s in all.",
+        ),
+    ] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
 ) -> None:
     """Integrate the full nonlinear equations of motion (transient or run-up)."""
-    from ..transient import IntegratorOptions
+    from ..analysis import has_contact
+    from ..transient import IntegratorOptions, simulate_until_settled
     from ..transient import simulate as run_simulation
 
     loaded = load_case_or_exit(case, overrides)
@@ -97,10 +107,24 @@ def simulate(
         values = parse_initial(initial or [])
         profile = parse_ramp(ramp) if ramp else None
         options = IntegratorOptions(method=method, rtol=rtol, stop_on_settle=stop_on_settle)
-        with first_use(loaded, "drive" if loaded.motor else "simulate"):
-            run = run_simulation(
-                loaded, t_end, initial=values, profile=profile, samples=samples, options=options
-            )
+        task = "drive" if loaded.motor else "simulate"
+        if has_contact(loaded):
+            task = "drive+contact" if loaded.motor else "contact"
+        with first_use(loaded, task):
+            if until_settled is None:
+                run = run_simulation(
+                    loaded, t_end, initial=values, profile=profile, samples=samples, options=options
+                )
+            else:
+                run = simulate_until_settled(
+                    loaded,
+                    t_end,
+                    until_settled,
+                    initial=values,
+                    profile=profile,
+                    samples=samples,
+                    options=options,
+                )
     except (CaseError, ValueError) as exc:
         fail(str(exc))
     if out is not None:

@@ -1,6 +1,7 @@
 """Transients and run-ups of the full equations of motion."""
 
 from ._batch import simulate_batch as simulate_batch
+from ._extend import simulate_until_settled as simulate_until_settled
 from ._profile import SpeedProfile as SpeedProfile
 from ._setup import default_ball_angles as default_ball_angles
 from ._setup import initial_state as initial_state
