@@ -71,3 +71,27 @@ def test_until_settled_goes_on_to_a_verdict() -> None:
     result = runner.invoke(app, [*args, "--initial", "beta=30 deg,75 deg", "--json"])
     assert result.exit_code == 0
     assert json.loads(result.stdout)["outcome"]["stability"] == "stable"
+
+
+def test_a_run_that_ends_circulating_is_periodic_two_ways() -> None:
+    """θ = 0 at 0.97 ω_c (below the supercritical Hopf point of the balanced state, with no
+    stable equilibrium): the balls circulate, one turn back per period. The Poincaré returns
+    of a probe run and single shooting give the same period to 1e-8; the orbit is stable
+    (the run converged to it), one Floquet multiplier is 1 (to the 1e-5 of the differenced
+    monodromy) and the others are inside the unit circle."""
+    from ballbalancer.transient import refine_outcome
+
+    planar = reference_case().with_overrides({"balancer.tilt": 0.0})
+    case = planar.with_overrides({"operation.speed": 0.97 * planar.critical_speed})
+    balanced = min(find_equilibria(case), key=lambda e: e.whirl_radius)
+    assert balanced.stability.label == "unstable"
+    y0 = np.concatenate([balanced.coordinates, np.zeros(7)])
+    y0[5] += 0.01
+    run = simulate(case, 1000.0, initial=y0, samples=20001)
+    assert run.outcome is not None and run.outcome.kind == "periodic"
+    refined = refine_outcome(run)
+    assert refined is not None and refined.stability == "stable"
+    assert refined.period == pytest.approx(run.outcome.period, rel=1e-8)
+    moduli = np.abs(refined.multipliers)
+    assert abs(moduli[0] - 1) < 1e-5 and moduli[1] < 1
+    assert json.dumps(refined.to_dict())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -99,7 +100,7 @@ def simulate(
 ) -> None:
     """Integrate the full nonlinear equations of motion (transient or run-up)."""
     from ..analysis import has_contact
-    from ..transient import IntegratorOptions, simulate_until_settled
+    from ..transient import IntegratorOptions, refine_outcome, simulate_until_settled
     from ..transient import simulate as run_simulation
 
     loaded = load_case_or_exit(case, overrides)
@@ -127,6 +128,8 @@ def simulate(
                 )
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    if run.outcome is not None and run.outcome.kind == "periodic":  # its Floquet multipliers
+        run = dataclasses.replace(run, outcome=refine_outcome(run))
     if out is not None:
         run.save(out)
     if as_json:

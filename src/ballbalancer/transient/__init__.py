@@ -2,6 +2,9 @@
 
 from ._batch import simulate_batch as simulate_batch
 from ._extend import simulate_until_settled as simulate_until_settled
+from ._outcome import Outcome as Outcome
+from ._outcome import refine_outcome as refine_outcome
+from ._outcome import run_outcome as run_outcome
 from ._profile import SpeedProfile as SpeedProfile
 from ._setup import default_ball_angles as default_ball_angles
 from ._setup import initial_state as initial_state

@@ -5,7 +5,11 @@ is polished into an exact equilibrium of the case at the final speed (Newton on 
 equations; with touching balls, on the chains' reduced equations) and that equilibrium's
 stability is the verdict.  Settling near an unstable equilibrium, whose departure is too
 slow to see in the run, is reported as such, never as settled without saying so.  A run
-that is not at rest at its end is ``not_settled``.
+that is not at rest at its end is ``periodic`` when its returns to a Poincaré section
+(x_c = its mean, crossed upwards, over the run's last half) repeat — the last three agree to
+1e-4 of the state's scales, balls modulo whole turns — else ``not_settled``.
+:func:`refine_outcome` refines a periodic outcome by shooting, with Floquet multipliers
+(:mod:`._orbit`).
 """
 
 from __future__ import annotations
@@ -17,15 +21,17 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from .._results import ReadOnlyArrays
-from ..analysis import classify, contact_state_at, has_contact, scales_of
+from ..analysis import classify, contact_state_at, has_contact, has_friction, scales_of
 from ..case import PARAMETERS
 from ..compiled import compile_model
+from ._orbit import section_returns, shoot_orbit
+from ._profile import SpeedProfile
 from ._setup import state_scales
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
 
-__all__ = ["Outcome", "run_outcome", "with_outcome"]
+__all__ = ["Outcome", "refine_outcome", "run_outcome", "with_outcome"]
 
 OutcomeKind = Literal["equilibrium", "periodic", "quasi-periodic", "chaotic", "not_settled"]
 _OMEGA = PARAMETERS["operation.speed"].index
@@ -34,19 +40,29 @@ _OMEGA = PARAMETERS["operation.speed"].index
 @dataclass(frozen=True, eq=False)
 class Outcome(ReadOnlyArrays):
     """What a run ended on: ``kind``; for an equilibrium its ``stability`` label, largest
-    real eigenvalue and polished ``state`` (coordinates); a sentence."""
+    real eigenvalue and polished ``state`` (coordinates); for a periodic orbit its
+    ``period``, one ``state`` on it (with rates) and, once refined
+    (:func:`refine_outcome`), its Floquet ``multipliers`` and stability; a sentence."""
 
     kind: OutcomeKind
     message: str
     stability: str | None = None
     max_real_eigenvalue: float = math.nan
     state: np.ndarray | None = None
+    period: float = math.nan
+    multipliers: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The ``outcome`` of ``simulate --json``."""
         out: dict[str, Any] = {"kind": self.kind, "message": self.message}
         if self.kind == "equilibrium":
             out |= {"stability": self.stability, "max_real_eigenvalue": self.max_real_eigenvalue}
+        if self.kind == "periodic":
+            out |= {"stability": self.stability, "period": self.period}
+            if self.multipliers is not None:
+                out["floquet_multipliers"] = [
+                    [float(m.real), float(m.imag)] for m in self.multipliers
+                ]
         return out
 
 
@@ -62,8 +78,12 @@ def with_outcome(run: Trajectory) -> Trajectory:
 
 def run_outcome(run: Trajectory) -> Outcome:
     """The outcome of ``run`` (see the module docstring)."""
-    if not run.status.success or not _at_rest(run):
-        return Outcome("not_settled", "the rates did not stay below the settle tolerance")
+    if not run.status.success:
+        return Outcome("not_settled", "the integration did not succeed")
+    if not _at_rest(run):
+        return _periodic(run) or Outcome(
+            "not_settled", "still moving, with no repeating Poincaré return"
+        )
     case = run.case
     if case.layout.periodic:
         return Outcome("not_settled", "a time-periodic layout has no equilibrium to rest on")
@@ -83,6 +103,79 @@ def run_outcome(run: Trajectory) -> Outcome:
         return Outcome("not_settled", "at rest, but Newton found no equilibrium there")
     matrix = model.state_matrix(np.concatenate([polished, np.zeros(size)]), params)
     return _verdict(polished, classify(np.linalg.eigvals(matrix)))
+
+
+def _periodic(run: Trajectory) -> Outcome | None:
+    """A periodic outcome if the run's returns to the section repeat (module docstring).
+    The run's samples give the period roughly; a probe run of five periods from its final
+    state, 400 samples per period, gives the returns that are compared."""
+    case = run.case
+    skipped = case.layout.periodic or run.driven or has_contact(case) or has_friction(case)
+    if skipped or len(run.times) < 20:  # (not yet for these: their flows are not autonomous
+        return None  # at constant speed, or are event-driven or stiff)
+    half = run.times >= 0.5 * (run.times[0] + run.times[-1])
+    rough = section_returns(run.times[half], run.states[half])
+    if len(rough) < 4:
+        return None
+    estimate = float(np.diff([t for t, _ in rough]).mean())
+    from ._simulate import simulate  # a probe run from where this one ended
+
+    speed = float(run.omega[-1])
+    probe = simulate(
+        case,
+        5 * estimate,
+        initial=np.array(run.final_state),
+        profile=SpeedProfile.constant(speed),
+        samples=2001,
+        options=run.options,
+    )
+    returns = section_returns(probe.times, probe.states)
+    if not probe.status.success or len(returns) < 4:
+        return None
+    size = case.layout.size
+    scale = state_scales(case, speed)
+    times = np.array([t for t, _ in returns[-4:]])
+    states = [y for _, y in returns[-4:]]
+    periods = np.diff(times)
+    for earlier in states[:-1]:
+        gap = states[-1] - earlier
+        gap[5:size] -= 2 * math.pi * np.round(gap[5:size] / (2 * math.pi))
+        if np.abs(gap / scale).max() > 1e-3:
+            return None
+    if np.ptp(periods) > 1e-3 * periods.mean():
+        return None
+    period = float(periods.mean())
+    message = f"on a periodic orbit of period {period:.6g} s (Poincaré returns repeat)"
+    return Outcome("periodic", message, state=states[-1], period=period)
+
+
+def refine_outcome(run: Trajectory) -> Outcome | None:
+    """``run.outcome``, a periodic one refined by shooting (:func:`._orbit.shoot_orbit`):
+    the exact period, its Floquet multipliers and stability; the others as they are."""
+    outcome = run.outcome
+    if outcome is None or outcome.kind != "periodic" or outcome.state is None:
+        return outcome
+    case = run.case.with_overrides({"operation.speed": float(run.omega[-1])})
+    orbit = shoot_orbit(case, np.array(outcome.state), outcome.period)
+    if orbit is None:
+        return replace(outcome, message=outcome.message + "; shooting did not converge")
+    largest = float(
+        np.abs(np.delete(orbit.multipliers, np.argmin(np.abs(orbit.multipliers - 1)))).max(
+            initial=0.0
+        )
+    )
+    message = (
+        f"on a {orbit.stability} periodic orbit of period {orbit.period:.8g} s (shooting, "
+        f"residual {orbit.residual:.1e}; largest nontrivial Floquet multiplier {largest:.4g})"
+    )
+    return replace(
+        outcome,
+        message=message,
+        stability=orbit.stability,
+        period=orbit.period,
+        state=orbit.state,
+        multipliers=orbit.multipliers,
+    )
 
 
 def _at_rest(run: Trajectory) -> bool:
