@@ -26,6 +26,9 @@ from ._trajectory import IntegratorOptions
 __all__ = ["PeriodicOrbit", "section_returns", "shoot_orbit"]
 
 _SHOOTING = IntegratorOptions(rtol=1e-12, atol_scale=1e-3)
+#: The monodromy's difference step (scaled): where truncation and the flow's round-off
+#: (rtol 1e-12) balance — the trivial multiplier comes out 1 to 4e-8 (3e-6 at 1e-6).
+_MONODROMY_STEP = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,10 +124,11 @@ def shoot_orbit(
     else:
         return None
     monodromy = np.empty((2 * size, 2 * size))
-    for j in range(2 * size):  # ∂φ_T/∂y₀ in the scaled state
+    for j in range(2 * size):  # ∂φ_T/∂y₀ in the scaled state, differenced with step h
         step = np.zeros(2 * size)
-        step[j] = 1e-6 * scale[j]
-        monodromy[:, j] = (residual(y + step, period)[0] - residual(y - step, period)[0]) / 2e-6
+        step[j] = _MONODROMY_STEP * scale[j]
+        change = residual(y + step, period)[0] - residual(y - step, period)[0]
+        monodromy[:, j] = change / (2 * _MONODROMY_STEP)
     monodromy += np.eye(2 * size)  # residual = (φ_T(y) − y)/s: add back the identity
     multipliers = np.linalg.eigvals(monodromy)
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]

@@ -42,7 +42,10 @@ class Outcome(ReadOnlyArrays):
     """What a run ended on: ``kind``; for an equilibrium its ``stability`` label, largest
     real eigenvalue and polished ``state`` (coordinates); for a periodic orbit its
     ``period``, one ``state`` on it (with rates) and, once refined
-    (:func:`refine_outcome`), its Floquet ``multipliers`` and stability; a sentence."""
+    (:func:`refine_outcome`), its Floquet ``multipliers`` and stability, and its measures
+    over one period: the largest and the time-mean whirl radius (m), the largest tilt (rad)
+    and each ball's mean drift rate relative to the rotor (rad/s: whole turns per period,
+    0 for a ball that only oscillates); a sentence."""
 
     kind: OutcomeKind
     message: str
@@ -51,6 +54,10 @@ class Outcome(ReadOnlyArrays):
     state: np.ndarray | None = None
     period: float = math.nan
     multipliers: np.ndarray | None = None
+    max_whirl: float = math.nan
+    mean_whirl: float = math.nan
+    max_tilt: float = math.nan
+    ball_drift_rates: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The ``outcome`` of ``simulate --json``."""
@@ -63,6 +70,13 @@ class Outcome(ReadOnlyArrays):
                 out["floquet_multipliers"] = [
                     [float(m.real), float(m.imag)] for m in self.multipliers
                 ]
+            if self.ball_drift_rates is not None:
+                out |= {
+                    "max_whirl": self.max_whirl,
+                    "mean_whirl": self.mean_whirl,
+                    "max_tilt": self.max_tilt,
+                    "ball_drift_rates": [float(v) for v in self.ball_drift_rates],
+                }
         return out
 
 
@@ -168,6 +182,17 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         f"on a {orbit.stability} periodic orbit of period {orbit.period:.8g} s (shooting, "
         f"residual {orbit.residual:.1e}; largest nontrivial Floquet multiplier {largest:.4g})"
     )
+    from ._simulate import simulate  # one period of the orbit, for its measures
+
+    lap = simulate(
+        case,
+        orbit.period,
+        initial=np.array(orbit.state),
+        profile=SpeedProfile.constant(float(run.omega[-1])),
+        samples=401,
+    )
+    whirl = np.hypot(lap.states[:, 0], lap.states[:, 1])
+    tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
     return replace(
         outcome,
         message=message,
@@ -175,6 +200,10 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         period=orbit.period,
         state=orbit.state,
         multipliers=orbit.multipliers,
+        max_whirl=float(whirl.max()),
+        mean_whirl=float(np.trapezoid(whirl, lap.times) / orbit.period),
+        max_tilt=float(tilt.max()),
+        ball_drift_rates=2 * math.pi * orbit.turns / orbit.period,
     )
 
 
