@@ -1,5 +1,6 @@
-"""The equations of motion, compiled: q̈ = M(q)⁻¹ f(q, q̇), the first-order right-hand side,
-and its linearisation at any state.
+"""The equations of motion, compiled: q̈ = M(q)⁻¹ f(q, q̇), the first-order right-hand side
+(prescribed speed, or the spin free under a motor); the linearisation at any state is
+:meth:`~ballbalancer.compiled.CompiledModel.state_matrix` (kernels and numpy).
 
 Drivers take the model's :class:`._kernels.KernelTable` first; sizes come from the arrays
 (5+n coordinates), so each driver is compiled once for every number of balls.
@@ -11,8 +12,8 @@ import numpy as np
 
 from ._contact import add_contact_forces, close_resting
 from ._jit import jit
-from ._kernels import drive_torque, linearization, mass, mass_forcing
-from ._linalg import cholesky_factor, cholesky_solve_columns, cholesky_substitute
+from ._kernels import drive_torque, mass_forcing
+from ._linalg import cholesky_factor, cholesky_substitute
 
 __all__ = [
     "accelerations",
@@ -22,7 +23,6 @@ __all__ = [
     "rhs",
     "rhs_once",
     "rhs_repeat",
-    "state_matrix",
 ]
 
 # The rhs hot path inlines its Cholesky solve (2.2 -> 2.4 M evaluations/s); everything else
@@ -180,29 +180,3 @@ def rhs_repeat(kernels, y, p, omega_d, count):
         rhs(kernels, state, p, omega_d, dy, scratch)
         checksum += dy[2 * size - 1]
     return checksum
-
-
-@jit
-def state_matrix(kernels, y, p, omega_d, out):
-    """∂(dy/dt)/∂y at any state y = (q, u): [[0, I], [M⁻¹ ∂(f − M q̈)/∂q, M⁻¹ ∂f/∂u]];
-    False if M is not positive definite."""
-    size = y.shape[0] // 2
-    q = y[:size].copy()
-    u = y[size:].copy()
-    acc = np.empty(size)
-    square = (size, size)
-    if not accelerations(
-        kernels, q, u, p, omega_d, acc, np.empty(square), np.empty(size), np.empty(square)
-    ):
-        return False
-    mass_matrix = np.empty(square)
-    jq = np.empty(square)
-    ju = np.empty(square)
-    work = np.empty(square)
-    mass(kernels, q, p, mass_matrix)
-    linearization(kernels, q, u, acc, p, omega_d, jq, ju)
-    out[...] = 0.0
-    for i in range(size):
-        out[i, size + i] = 1.0
-    ok = cholesky_solve_columns(mass_matrix, jq, out[size:, :size], work)
-    return ok and cholesky_solve_columns(mass_matrix, ju, out[size:, size:], work)

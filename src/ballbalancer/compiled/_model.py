@@ -245,11 +245,23 @@ class CompiledModel:
         return out
 
     def state_matrix(self, y: np.ndarray, params: np.ndarray, omega_d: float = 0.0) -> np.ndarray:
-        """The linearisation ∂(dy/dt)/∂y at any state y = (q, u)."""
-        out = np.empty((2 * self.size, 2 * self.size))
-        kernels = self.kernels("equilibria", "transient", "linear")
-        if not _dynamics.state_matrix(kernels, _vec(y), _vec(params), float(omega_d), out):
-            raise FloatingPointError("mass matrix not positive definite at this state")
+        """The linearisation ∂(dy/dt)/∂y at any state y = (q, u): [[0, I], [M⁻¹ ∂(f − M q̈)/∂q,
+        M⁻¹ ∂f/∂u]], from the kernels and numpy (a call from Python: nothing to compile)."""
+        size = self.size
+        q, u, p = _vec(np.array(y[:size])), _vec(np.array(y[size:])), _vec(params)
+        mass, forcing = np.empty((size, size)), np.empty(size)
+        self.kernel("mass_forcing")(q, u, p, float(omega_d), mass, forcing)
+        try:
+            np.linalg.cholesky(mass)
+        except np.linalg.LinAlgError:
+            raise FloatingPointError("mass matrix not positive definite at this state") from None
+        acc = np.linalg.solve(mass, forcing)
+        jq, ju = np.empty((size, size)), np.empty((size, size))
+        self.kernel("linearization")(q, u, _vec(acc), p, float(omega_d), jq, ju)
+        out = np.zeros((2 * size, 2 * size))
+        out[:size, size:] = np.eye(size)
+        out[size:, :size] = np.linalg.solve(mass, jq)
+        out[size:, size:] = np.linalg.solve(mass, ju)
         return out
 
     def newton_starts(
