@@ -99,3 +99,11 @@ def test_a_run_that_ends_circulating_is_periodic_two_ways() -> None:
     assert rates is not None
     np.testing.assert_allclose(rates, -2 * np.pi / refined.period, rtol=1e-12)
     assert 0 < refined.mean_whirl <= refined.max_whirl < 1e-2
+
+
+def test_until_settled_needs_a_limit_past_t_end() -> None:
+    result = CliRunner().invoke(
+        app, ["simulate", "examples/reference.toml", "--t-end", "5", "--until-settled", "1"]
+    )
+    assert result.exit_code == 2 and "until-settled limit = 1.0 s" in result.stderr
+    assert "Traceback" not in result.output

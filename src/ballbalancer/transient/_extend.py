@@ -53,7 +53,9 @@ def simulate_until_settled(
     equilibrium, which it leaves in time — up to ``limit`` seconds in all.  One trajectory
     of every piece, ``samples`` per piece; its message says how far it went."""
     if not limit >= t_end:
-        raise ValueError(f"until settled: the limit {limit!r} s must be >= t_end = {t_end!r} s")
+        raise ValueError(
+            f"until-settled limit = {limit!r} s: must be a time >= t_end = {t_end!r} s"
+        )
     pieces = [
         simulate(case, t_end, initial=initial, profile=profile, samples=samples, options=options)
     ]
