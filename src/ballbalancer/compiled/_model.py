@@ -31,20 +31,18 @@ from .._status import BranchEnd
 from ..case import PARAMETERS, Layout, TorsionalDampingFrame, check_frame
 from . import _arclength, _dop853, _dynamics, _equilibrium
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
-from ._contact import EVENT_SLOTS
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
 from ._integration import (
     ContactSet,
     Integration,
     MotorDrive,
     Run,
-    SettleControl,
     SpeedTable,
-    StepControl,
 )
 from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
 from ._sources import part_source, source_ready
+from ._warmups import WARM_UPS
 
 __all__ = ["TASKS", "CompiledModel", "compile_model", "compile_task", "first_use_notice"]
 
@@ -159,7 +157,7 @@ class CompiledModel:
             started = time.perf_counter()
             self._prepared.add(task)  # the warm-up calls come back here
             try:
-                _WARM_UPS[task](self)
+                WARM_UPS[task](self)
             except BaseException:
                 self._prepared.discard(task)
                 raise
@@ -447,92 +445,6 @@ def _typed(values: T) -> T:
 def _casts(kind: type) -> tuple[Callable[[Any], Any], ...]:
     hints = kind.__annotations__  # strings or ForwardRefs of them: "np.ndarray", …
     return tuple(_CASTS[str(getattr(hint, "__forward_arg__", hint))] for hint in hints.values())
-
-
-# --- warm-up calls: each task's drivers, called once with the types of real calls --------
-
-
-def _warm_equilibria(model: CompiledModel) -> None:
-    size, p = model.size, np.ones(len(model.layout.parameter_names()))
-    settings = NewtonSettings(np.ones(size), np.ones(size), 1e-13, 1, 0.5)
-    model.newton_starts(np.zeros((0, size)), p, settings)
-    model.describe(np.zeros((0, size)), p)
-
-
-def _warm_continuation(model: CompiledModel) -> None:
-    size, p = model.size, np.ones(len(model.layout.parameter_names()))
-    problem = ArclengthProblem(p, 0, np.ones(size), 1.0, np.ones(size))
-    z = np.zeros(size + 1)
-    model.tangent(z, z, problem)
-    model.correct(z, z, problem, tolerance=1.0, max_iterations=0)
-    controls = TraceControls(0.0, 1.0, 0.1, 0.01, 0.2, 1.0, np.ones(size), 1)
-    model.trace_branch(z, z, problem, controls)
-    model.branch_state_matrices(np.zeros((0, size + 1)), problem)
-
-
-def _warm_simulate(model: CompiledModel) -> None:
-    width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.torque_samples(empty, np.zeros((0, width)), p, profile)
-
-
-def _warm_drive(model: CompiledModel) -> None:
-    width, p = 2 * model.size + 2, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty)
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, drive)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.motor_accelerations(np.zeros((0, width)), p, drive)
-
-
-def _empty_contact() -> ContactSet:
-    empty, index = np.zeros(0), np.zeros(0, np.int64)
-    events = np.zeros(EVENT_SLOTS, np.int64)
-    factor = np.zeros((0, 0))
-    return ContactSet(index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), events, factor)
-
-
-def _warm_drive_contact(model: CompiledModel) -> None:
-    width, p = 2 * model.size + 2, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty)
-    contact = _empty_contact()
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, drive, contact)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.motor_accelerations(np.zeros((0, width)), p, drive, contact)
-
-
-def _warm_contact(model: CompiledModel) -> None:
-    width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    contact = _empty_contact()
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, None, contact)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
-
-
-_WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
-    "equilibria": _warm_equilibria,
-    "simulate": _warm_simulate,
-    "continue": _warm_continuation,
-    "drive": _warm_drive,
-    "contact": _warm_contact,
-    "drive+contact": _warm_drive_contact,
-}
 
 
 def _stamp() -> str:
