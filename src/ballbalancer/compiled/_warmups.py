@@ -5,6 +5,7 @@ them (or loads them from its cache) before the work starts."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -38,29 +39,6 @@ def _warm_continuation(model: CompiledModel) -> None:
     model.branch_state_matrices(np.zeros((0, size + 1)), problem)
 
 
-def _warm_simulate(model: CompiledModel) -> None:
-    width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.torque_samples(empty, np.zeros((0, width)), p, profile)
-
-
-def _warm_drive(model: CompiledModel) -> None:
-    width, p = 2 * model.size + 2, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty)
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, drive)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.motor_accelerations(np.zeros((0, width)), p, drive)
-
-
 def _empty_contact() -> ContactSet:
     empty, index = np.zeros(0), np.zeros(0, np.int64)
     events = np.zeros(EVENT_SLOTS, np.int64)
@@ -68,37 +46,31 @@ def _empty_contact() -> ContactSet:
     return ContactSet(index, index, empty, empty, 0.0, 0.0, np.zeros(0, bool), events, factor)
 
 
-def _warm_drive_contact(model: CompiledModel) -> None:
-    width, p = 2 * model.size + 2, np.ones(len(model.layout.parameter_names()))
+def _warm_integrator(model: CompiledModel, motor: bool, touching: bool) -> None:
+    """One integration of t_end = 0 (no step taken) and the samples' calls, with or without
+    a motor and ball contact (each combination is its own compiled specialisation)."""
+    width = 2 * model.size + (2 if motor else 0)
+    p = np.ones(len(model.layout.parameter_names()))
     profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
+    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)
     settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
     empty = np.zeros(0)
-    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty)
-    contact = _empty_contact()
+    drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty) if motor else None
+    contact = _empty_contact() if touching else None
     run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, drive, contact)
     model.integrate(run, np.zeros((0, width)), empty)
-    model.motor_accelerations(np.zeros((0, width)), p, drive, contact)
-
-
-def _warm_contact(model: CompiledModel) -> None:
-    width, p = 2 * model.size, np.ones(len(model.layout.parameter_names()))
-    profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)  # t_end = 0: no step taken
-    settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
-    empty = np.zeros(0)
-    contact = _empty_contact()
-    run = Run(np.zeros(width), 0.0, empty, p, profile, steps, settle, None, contact)
-    model.integrate(run, np.zeros((0, width)), empty)
-    model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
+    if drive is not None:
+        model.motor_accelerations(np.zeros((0, width)), p, drive, contact)
+    else:
+        model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
 
 
 #: Each task's warm-up: its drivers, called once with the types of real calls.
 WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
     "equilibria": _warm_equilibria,
-    "simulate": _warm_simulate,
+    "simulate": partial(_warm_integrator, motor=False, touching=False),
     "continue": _warm_continuation,
-    "drive": _warm_drive,
-    "contact": _warm_contact,
-    "drive+contact": _warm_drive_contact,
+    "drive": partial(_warm_integrator, motor=True, touching=False),
+    "contact": partial(_warm_integrator, motor=False, touching=True),
+    "drive+contact": partial(_warm_integrator, motor=True, touching=True),
 }
