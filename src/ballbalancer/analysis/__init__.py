@@ -11,7 +11,9 @@ from ._contact import CONTACT_EVENTS as CONTACT_EVENTS
 from ._contact import ContactPairs as ContactPairs
 from ._contact import contact_pairs as contact_pairs
 from ._contact import contact_set as contact_set
+from ._contact import event_counts as event_counts
 from ._contact import has_contact as has_contact
+from ._contact import sample_probe as sample_probe
 from ._contact_equilibria import contact_state_at as contact_state_at
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index

@@ -25,7 +25,15 @@ from .._results import ReadOnlyArrays
 from ..case import Case
 from ..compiled import ContactSet
 
-__all__ = ["CONTACT_EVENTS", "ContactPairs", "contact_pairs", "contact_set", "has_contact"]
+__all__ = [
+    "CONTACT_EVENTS",
+    "ContactPairs",
+    "contact_pairs",
+    "contact_set",
+    "event_counts",
+    "has_contact",
+    "sample_probe",
+]
 
 #: What ``ContactSet.events`` counts, in order.
 CONTACT_EVENTS: tuple[str, ...] = ("impacts", "captures", "releases", "failures")
@@ -141,3 +149,19 @@ def contact_set(pairs: ContactPairs, rate_scale: float, coordinates: int) -> Con
         np.zeros(len(CONTACT_EVENTS), dtype=np.int64),
         np.zeros((coordinates, coordinates)),
     )
+
+
+def sample_probe(contact: ContactSet | None) -> ContactSet | None:
+    """A copy of a run's contact set for the calls at its samples (which overwrite the
+    ``closed`` flags and would count their own events), or None without contact."""
+    if contact is None:
+        return None
+    return contact._replace(closed=contact.closed.copy(), events=contact.events.copy())
+
+
+def event_counts(contact: ContactSet | None) -> np.ndarray:
+    """A run's impacts, captures, releases and failures (:data:`CONTACT_EVENTS`); zeros
+    without contact."""
+    if contact is None:
+        return np.zeros(len(CONTACT_EVENTS), dtype=np.int64)
+    return contact.events.copy()

@@ -17,7 +17,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .._status import RESULTS, IntegratorStatus
-from ..analysis import contact_pairs, contact_set, has_contact
+from ..analysis import contact_pairs, contact_set, event_counts, has_contact, sample_probe
 from ..case import Case
 from ..compiled import MotorDrive, Run, SettleControl, SpeedTable, StepControl, compile_model
 from ._outcome import with_outcome
@@ -131,10 +131,7 @@ def simulate_driven(
     kept = out[: done.samples]
     states = np.concatenate([kept[:, :size], kept[:, size + 1 : 2 * size + 1]], axis=1)
     omega = kept[:, -1]
-    probe = None  # a copy: the samples' contacts do not count as the run's events
-    if contact is not None:
-        probe = contact._replace(closed=contact.closed.copy(), events=contact.events.copy())
-    omega_dot = model.motor_accelerations(kept, params, drive, probe)
+    omega_dot = model.motor_accelerations(kept, params, drive, sample_probe(contact))
     status, message = done.status.result, done.status.message
     if done.status.stiff:
         message += " (no stiff fallback with a motor: try a smaller rtol or max_step)"
@@ -167,6 +164,6 @@ def simulate_driven(
             step_times=step_times[: min(done.accepted, len(step_times))],
             spin_angle=kept[:, size],
             contact=pairs,
-            contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+            contact_events=event_counts(contact),
         )
     )

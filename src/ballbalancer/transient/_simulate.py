@@ -18,7 +18,15 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .._status import RESULTS, IntegratorStatus
-from ..analysis import contact_pairs, contact_set, friction_forces, has_contact, has_friction
+from ..analysis import (
+    contact_pairs,
+    contact_set,
+    event_counts,
+    friction_forces,
+    has_contact,
+    has_friction,
+    sample_probe,
+)
 from ..case import PARAMETERS, Case
 from ..compiled import CompiledModel, Run, SpeedTable, compile_model
 from ._drive import simulate_driven
@@ -219,10 +227,9 @@ def simulate(
     kept = slice(0, part.samples)
     torque = np.full((part.samples, 3), np.nan)
     if part.samples:
-        probe = None  # a copy: the samples' contacts do not count as the run's events
-        if contact is not None:
-            probe = contact._replace(closed=contact.closed.copy(), events=contact.events.copy())
-        torques = model.torque_samples(t_eval[kept], out[kept], params, table, probe)
+        torques = model.torque_samples(
+            t_eval[kept], out[kept], params, table, sample_probe(contact)
+        )
         if torques is None:
             failed = IntegratorStatus.SINGULAR_MASS_MATRIX
             status, message = failed.result, failed.message
@@ -254,7 +261,7 @@ def simulate(
             if part.method == "dop853"
             else np.empty(0),
             contact=pairs,
-            contact_events=contact.events.copy() if contact is not None else np.zeros(4, np.int64),
+            contact_events=event_counts(contact),
         )
     )
 
