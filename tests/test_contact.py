@@ -29,8 +29,8 @@ from ballbalancer.compiled._contact import solve_lcp
 from ballbalancer.model import derive_lagrange
 from ballbalancer.transient import (
     compliant_contact,
-    compliant_terms,
     default_ball_angles,
+    steel_stiffness,
     tsuji_damping,
 )
 
@@ -251,16 +251,34 @@ def test_continuation_of_touching_balls_is_a_status_not_a_result(heavy_washer) -
     assert "find_equilibria" in found.message
 
 
-def test_friction_with_touching_balls_is_refused_not_miscomputed(heavy_washer) -> None:
-    """The friction zone of free balls would let touching balls overlap: refused, and the
-    response curve leaves its friction band out."""
+def test_friction_zone_of_a_touching_chain(heavy_washer) -> None:
+    """The rest zone of a pressed chain of three balls with rolling friction: its width is
+    linear in μ (2.0 to 1e-3 for 5e-4 → 1e-3) and holds the frictionless chain; a 5 s
+    event-driven run with μ = 2e-3 stops inside its bounds and whirl band, at a state
+    where friction and contact forces λ ≥ 0 hold every ball; the response curve carries
+    the band."""
     from ballbalancer.analysis import friction_zone, response_curve
 
-    rough = heavy_washer.with_overrides({"balancer.balls": 3, "balancer.rolling_friction": 0.01})
-    with pytest.raises(ValueError, match="touch"):
-        friction_zone(rough)
+    case = heavy_washer.with_overrides({"balancer.balls": 3})
+    small = friction_zone(case.with_overrides({"balancer.rolling_friction": 5e-4}))
+    double = friction_zone(case.with_overrides({"balancer.rolling_friction": 1e-3}))
+    assert small.status.name == double.status.name == "successful"
+    assert small.centre.contacts and len(small.centre.contacts) == 2
+    np.testing.assert_allclose(double.widths / small.widths, 2.0, rtol=1e-3)
+    centre = small.centre.coordinates[5:]
+    assert np.all(small.bounds[:, 0] <= centre) and np.all(centre <= small.bounds[:, 1])
+    assert small.best_whirl <= small.centre.whirl_radius <= small.worst_whirl
+    rough = case.with_overrides({"balancer.rolling_friction": 2e-3})
+    zone = friction_zone(rough)
+    run = simulate(rough, 5.0, samples=101)
+    betas = run.final_state[5:8]
+    assert np.all(zone.bounds[:, 0] <= betas) and np.all(betas <= zone.bounds[:, 1])
+    whirl = math.hypot(run.final_state[0], run.final_state[1])
+    assert zone.best_whirl <= whirl <= zone.worst_whirl
+    assert np.abs(betas - zone.centre.coordinates[5:]).max() > math.radians(1.0)
+    assert _friction_holds(rough, run.contact, run.final_state[:8], 1.0)
     curve = response_curve(rough, [60.0])
-    assert "friction_worst_whirl" not in curve
+    assert curve.friction_best_whirl[0] <= curve.best_whirl[0] <= curve.friction_worst_whirl[0]
 
 
 @pytest.mark.parametrize("restitution", [0.1, 0.5, 0.9, 1.0])
@@ -288,12 +306,17 @@ def test_tsuji_damping_gives_the_restitution_at_every_impact_speed(restitution: 
 
 
 def test_compliant_elastic_impacts_conserve_energy() -> None:
-    """The compliant law (method 'radau'), e = 1, no damping: h + Σ (2/5) K δ^{5/2} stays
-    constant to 1e-8 of the kinetic energy through the impacts, whose elastic energy
-    reaches half of it."""
-    case = load_case(WASHER).with_overrides({**UNDAMPED, "balancer.restitution": 1.0})
+    """The compliant law (a contact_stiffness given: steel's), e = 1, no damping:
+    h + Σ (2/5) K δ^{5/2} stays constant to 1e-8 of the kinetic energy through the impacts,
+    whose elastic energy reaches half of it."""
+    radius = 0.06
+    steel = steel_stiffness(radius)
+    assert steel == pytest.approx(4 / 3 * 210e9 / (2 * (1 - 0.3**2)) * math.sqrt(radius / 2))
+    case = load_case(WASHER).with_overrides(
+        {**UNDAMPED, "balancer.restitution": 1.0, "balancer.contact_stiffness": steel}
+    )
     start = {**START, "beta_d": [6.0, -4.0, 3.0, -2.0]}
-    options = IntegratorOptions(rtol=1e-8, method="radau")
+    options = IntegratorOptions(rtol=1e-8)
     run = simulate(case, 1.0, initial=start, samples=2001, options=options)
     assert run.status.name == "successful" and run.contact_summary()["law"] == "compliant"
     law = compliant_contact(case, run.contact)
@@ -303,28 +326,74 @@ def test_compliant_elastic_impacts_conserve_energy() -> None:
     assert np.ptp(h + stored) <= 1e-7 * scale
 
 
-def test_friction_holds_a_touching_chain_within_its_limits(heavy_washer) -> None:
-    """Three touching balls with rolling friction (compliant contact, Radau).  μ = 0 ends on
-    the event-driven run's chain, to the contact's compression; μ = 0.002 ends at rest in
-    a touching chain where every ball's net tangential load, frictionless residual less
-    contact force, is within μ R N_i (N_i with the contact's outward push)."""
+def test_event_driven_radau_conserves_the_jacobi_integral() -> None:
+    """Event-driven contact in Radau (method 'radau', no stiffness), e = 1, no damping:
+    h constant to 1e-8 of the kinetic energy through its impacts, and the run equal to the
+    compiled DOP853's to 1e-6 (the same impact law, two integrators)."""
+    case = load_case(WASHER).with_overrides({**UNDAMPED, "balancer.restitution": 1.0})
+    options = IntegratorOptions(rtol=1e-10, method="radau")
+    run = simulate(case, 2.0, initial=START, samples=801, options=options)
+    assert run.status.name == "successful" and run.contact_summary()["law"] == "event-driven"
+    assert run.contact_events[0] >= 5
+    h, scale = _jacobi(case, run.states)
+    assert np.ptp(h) <= 1e-8 * scale
+    explicit = simulate(
+        case, 2.0, initial=START, samples=801, options=IntegratorOptions(rtol=1e-10)
+    )
+    np.testing.assert_allclose(run.states, explicit.states, atol=1e-6)
+
+
+def _friction_holds(case: Case, pairs, q: np.ndarray, share: float) -> bool:
+    """Whether some contact forces λ ≥ 0 of the touching ``pairs`` leave every ball's net
+    tangential load |E_β − (Wλ)_β| within ``share`` × μ R N_i, N_i with the contacts' push
+    λ tan(δ/2)/R onto the race (a linear feasibility problem)."""
+    from scipy.optimize import linprog
+
     from ballbalancer.analysis import normal_forces
 
+    closed = np.flatnonzero(pairs.gaps(q) < 1e-9)
+    model, params = compile_model(case.layout), case.parameter_vector()
+    residual = model.residual(q, params)[5:]
+    plane = case.planes[0]
+    n, m = len(residual), len(closed)
+    gradients = np.zeros((n, m))
+    push = np.zeros((n, m))
+    half = 0.5 * plane.contact_angle
+    for a, k in enumerate(closed):
+        gradients[pairs.second[k] - 5, a] += 1.0
+        gradients[pairs.first[k] - 5, a] -= 1.0
+        push[[pairs.second[k] - 5, pairs.first[k] - 5], a] = math.tan(half) / plane.track_radius
+    limit = share * (plane.rolling_friction or 0.0) * plane.track_radius
+    allowed = limit * normal_forces(case, q)
+    # E − Wλ ≤ limit (N + Pλ) and −(E − Wλ) ≤ limit (N + Pλ)
+    rows = np.vstack([-gradients - limit * push, gradients - limit * push])
+    bound = np.concatenate([allowed - residual, allowed + residual])
+    found = linprog(np.zeros(m), A_ub=rows, b_ub=bound, bounds=[(0, None)] * m, method="highs")
+    return bool(found.status == 0)
+
+
+def test_friction_holds_a_touching_chain_within_its_limits(heavy_washer) -> None:
+    """Three touching balls with rolling friction, rigid contact (event-driven in Radau).
+    μ = 0 ends on the compiled DOP853's chain to 1e-8; μ = 0.002 ends at rest in a
+    touching chain, the balls never overlapping beyond the integration tolerance, where
+    contact forces λ ≥ 0 exist that leave every ball's net tangential load within
+    μ R N_i, but not within half of it (friction does hold).  The compliant law (steel)
+    ends where such forces exist too."""
     case = heavy_washer.with_overrides({"balancer.balls": 3})
     rigid = simulate(case, 5.0, samples=201)
     smooth = simulate(case, 5.0, samples=201, options=IntegratorOptions(method="radau"))
-    np.testing.assert_allclose(smooth.final_state[:8], rigid.final_state[:8], atol=1e-6)
+    np.testing.assert_allclose(smooth.final_state, rigid.final_state, atol=1e-8)
     rough = case.with_overrides({"balancer.rolling_friction": 0.002})
     run = simulate(rough, 5.0, samples=201)
+    summary = run.contact_summary()
     assert run.status.name == "successful" and "rolling friction holds" in run.message
-    assert len(run.contact_summary()["touching_at_end"]) == 2
-    assert run.contact_summary()["max_overlap_per_radius"] < 1e-3
-    q, u = run.final_state[:8], run.final_state[8:]
-    model, params = compile_model(rough.layout), rough.parameter_vector()
-    law = compliant_contact(rough, run.contact)
-    terms = compliant_terms(law, q, u, model.mass_matrix(q, params))
-    residual = model.residual(q, params)
-    limit = 0.002 * rough.planes[0].track_radius * (normal_forces(rough, q) + terms.pressure)
-    load = np.abs(residual[5:] - terms.force[5:])
-    assert np.all(load <= limit) and load.max() >= 0.3 * limit.max()  # friction does hold
+    assert summary["law"] == "event-driven" and len(summary["touching_at_end"]) == 2
+    assert summary["max_overlap_per_radius"] <= 1e-10  # Radau's tolerance on angles: 1e-11 rad
+    q = run.final_state[:8]
+    assert _friction_holds(rough, run.contact, q, 1.0)
+    assert not _friction_holds(rough, run.contact, q, 0.5)
+    compliant = simulate(rough.with_overrides({"balancer.contact_stiffness": 1.2e10}), 5.0)
+    assert compliant.contact_summary()["law"] == "compliant"
+    assert compliant.contact_summary()["max_overlap_per_radius"] < 1e-3
+    assert _friction_holds(rough, compliant.contact, compliant.final_state[:8], 1.0 + 1e-3)
     assert np.abs(np.degrees(run.final_state[5:8] - rigid.final_state[5:8])).max() > 0.5

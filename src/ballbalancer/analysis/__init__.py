@@ -32,6 +32,7 @@ from ._friction import friction_forces as friction_forces
 from ._friction import friction_zone as friction_zone
 from ._friction import has_friction as has_friction
 from ._friction import normal_forces as normal_forces
+from ._friction import rolling_resistance as rolling_resistance
 from ._maps import MAP_FIELDS as MAP_FIELDS
 from ._maps import MapField as MapField
 from ._maps import jeffcott_whirl as jeffcott_whirl

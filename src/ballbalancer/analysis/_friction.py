@@ -11,7 +11,15 @@ model and the geometry.  So the **zone** is
 
     Z = {β : E_rotor(q_r, β) = 0 and |E_βi(q)| ≤ μ_j N_i(q) R_j for every ball i},
 
-the rotor coordinates q_r solved for each β.  For μ = 0 it is the frictionless equilibrium;
+the rotor coordinates q_r solved for each β.  With ball contact each neighbouring pair k
+adds a force λ_k ≥ 0 (generalised, N m; W its gap gradients), nonzero only where the pair
+touches (gap g_k ≥ 0, λ_k g_k = 0), which acts on the balls and presses them onto their
+races (λ_k tan(δ/2)/R each, added to N_i):
+
+    |E_βi(q) − (W λ)_i| ≤ μ_j R_j (N_i(q) + push_i(λ)),
+
+so a pressed chain rests where friction and its contact forces balance every ball.  For
+μ = 0 it is the frictionless equilibrium;
 for small μ its width is linear in μ.  :func:`friction_zone` computes, around a
 frictionless equilibrium, the range of each ball angle over Z and the least and the largest
 whirl over Z (SciPy's SLSQP on β with the 2n inequalities): the band of residual vibration
@@ -30,7 +38,7 @@ from .._status import RESULTS
 from ..case import Case
 from ..compiled import CompiledModel, compile_model
 from ._ball_geometry import ball_frames
-from ._contact import has_contact
+from ._contact import contact_pairs, has_contact
 from ._equilibria import find_equilibria
 from ._equilibrium_set import Equilibrium
 
@@ -41,6 +49,7 @@ __all__ = [
     "friction_zone",
     "has_friction",
     "normal_forces",
+    "rolling_resistance",
 ]
 
 #: In transients the Coulomb law is regularised: the resisting torque on ball i is
@@ -69,6 +78,17 @@ def has_friction(case: Case) -> bool:
     return any((plane.rolling_friction or 0.0) > 0.0 for plane in case.planes)
 
 
+def rolling_resistance(case: Case, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The regularised Coulomb law per unit normal force, −μ_j R_j tanh(β̇_i / SLIP_SPEED)
+    (m), and its derivative with respect to β̇_i, for each ball (shape (n,)); ``u`` the
+    rates q̇ (5 + n)."""
+    limit = np.array(
+        [(p.rolling_friction or 0.0) * p.track_radius for p in case.planes for _ in range(p.balls)]
+    )
+    slide = np.tanh(u[5:] / SLIP_SPEED)
+    return -limit * slide, -limit / SLIP_SPEED * (1.0 - slide**2)
+
+
 def friction_forces(
     case: Case,
     q: np.ndarray,
@@ -81,13 +101,11 @@ def friction_forces(
     respect to β̇_i; both of shape (n,).  N_i is :func:`normal_forces`, plus ``pressure``
     (N, per ball) where touching balls press each other onto the race.  The contact force
     acts between ball and track, so it does no work on the rotor coordinates."""
-    limit = np.array(
-        [(p.rolling_friction or 0.0) * p.track_radius for p in case.planes for _ in range(p.balls)]
-    )
     normal = normal_forces(case, q, omega)
-    scale = limit * (normal if pressure is None else normal + pressure)
-    slide = np.tanh(u[5:] / SLIP_SPEED)
-    return -scale * slide, -scale / SLIP_SPEED * (1.0 - slide**2)
+    if pressure is not None:
+        normal = normal + pressure
+    resistance, slope = rolling_resistance(case, u)
+    return resistance * normal, slope * normal
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,21 +145,43 @@ class FrictionZone(ReadOnlyArrays):
 
 
 class _Zone:
-    """The rotor solved for given ball angles, and the friction inequalities."""
+    """The rotor solved for given ball angles, and the inequalities of rest with friction.
 
-    def __init__(self, case: Case, model: CompiledModel, centre: np.ndarray) -> None:
+    The variables are z = (β, λ): the ball angles and, with ball contact, a generalised
+    force λ_k ≥ 0 (N m) for each neighbouring pair, nonzero only where the pair touches."""
+
+    def __init__(self, case: Case, model: CompiledModel, centre: Equilibrium) -> None:
         self.case, self.model = case, model
         self.params = case.parameter_vector()
-        self.rotor = centre[:5].copy()
+        self.rotor = centre.coordinates[:5].copy()
         self.n = case.n_balls
         limits = []
         for plane in case.planes:
             limits += [(plane.rolling_friction or 0.0) * plane.track_radius] * plane.balls
         self.limit = np.array(limits)  # μ_j R_j per ball
+        q = centre.coordinates
+        self.pairs = contact_pairs(case, q) if has_contact(case) else None
+        count = 0 if self.pairs is None else len(self.pairs)
+        self.gradients = np.zeros((self.n, count))  # W on the balls
+        self.push = np.zeros((self.n, count))  # a pair's push onto the races per unit λ
+        self.start = np.concatenate([q[5:], np.zeros(count)])
+        if self.pairs is not None:
+            pairs, columns = self.pairs, np.arange(count)
+            self.gradients[pairs.second - 5, columns] += 1.0
+            self.gradients[pairs.first - 5, columns] -= 1.0
+            half = 0.5 * pairs.contact_angle
+            push = np.tan(half) * np.cos(half) / pairs.force_scale  # tan(δ/2) / R
+            self.push[pairs.second - 5, columns] = push
+            self.push[pairs.first - 5, columns] = push
+            forces = () if centre.contact_forces is None else centre.contact_forces
+            touching = dict(zip(centre.contacts or (), forces, strict=True))
+            for k, (a, b) in enumerate(pairs.balls):
+                force = touching.get((a, b), touching.get((b, a), 0.0))
+                self.start[self.n + k] = force * pairs.force_scale[k]
 
     def state(self, betas: np.ndarray) -> np.ndarray:
         """(q_r, β) with E_rotor = 0 (Newton from the last rotor state)."""
-        q = np.concatenate([self.rotor, betas])
+        q = np.concatenate([self.rotor, betas[: self.n]])
         for _ in range(50):
             residual = self.model.residual(q, self.params)[:5]
             jacobian = self.model.jacobian(q, self.params)[:5, :5]
@@ -152,38 +192,52 @@ class _Zone:
         self.rotor = q[:5].copy()
         return q
 
-    def slack(self, betas: np.ndarray) -> np.ndarray:
-        """μ N_i R ∓ E_βi: both ≥ 0 inside the zone (2n values)."""
-        q = self.state(betas)
-        ball = self.model.residual(q, self.params)[5:]
-        allowed = self.limit * normal_forces(self.case, q)
+    def slack(self, z: np.ndarray) -> np.ndarray:
+        """μ R (N_i + push) ∓ (E_βi − (Wλ)_i): both ≥ 0 inside the zone (2n values)."""
+        q = self.state(z)
+        force = z[self.n :]
+        ball = self.model.residual(q, self.params)[5:] - self.gradients @ force
+        allowed = self.limit * (normal_forces(self.case, q) + self.push @ force)
         return np.concatenate([allowed - ball, allowed + ball])
 
-    def whirl(self, betas: np.ndarray) -> float:
-        q = self.state(betas)
+    def contact(self, z: np.ndarray, scale: float) -> np.ndarray:
+        """Every gap ≥ 0 and −λ_k g_k / scale ≥ 0 (a force only where its pair touches)."""
+        if self.pairs is None:
+            return np.empty(0)
+        gaps = self.pairs.gaps(np.concatenate([self.rotor, z[: self.n]]))
+        return np.concatenate([gaps, -z[self.n :] * gaps / scale])
+
+    def feasible(self, z: np.ndarray, scale: float) -> bool:
+        contact = self.contact(z, scale)
+        return bool(self.slack(z).min() >= -1e-6 * scale and contact.min(initial=0) >= -1e-9)
+
+    def whirl(self, z: np.ndarray) -> float:
+        q = self.state(z)
         return float(math.hypot(q[0], q[1]))
 
 
-def _extreme(zone: _Zone, start: np.ndarray, objective, scale: float) -> np.ndarray | None:
-    """β minimising ``objective`` over the zone (each angle within ±π of ``start``) by
-    SLSQP; None if it ends infeasible.  The optimum is a vertex of the zone, where SLSQP
-    often stops on its line search ("positive directional derivative") with the answer
-    found: a feasible end point is accepted."""
+def _extreme(zone: _Zone, objective, scale: float) -> np.ndarray | None:
+    """z = (β, λ) minimising ``objective`` over the zone (each angle within ±π of the
+    centre's, λ ≥ 0) by SLSQP from the centre; None if it ends infeasible.  The optimum is
+    a vertex of the zone, where SLSQP often stops on its line search ("positive
+    directional derivative") with the answer found: a feasible end point is accepted."""
     from scipy.optimize import minimize  # only here: a start-up import otherwise
 
-    constraint = {"type": "ineq", "fun": lambda b: zone.slack(b) / scale}
-    box = [(b - math.pi, b + math.pi) for b in start]
+    constraint = {
+        "type": "ineq",
+        "fun": lambda z: np.concatenate([zone.slack(z) / scale, zone.contact(z, scale)]),
+    }
+    box = [(b - math.pi, b + math.pi) for b in zone.start[: zone.n]]
+    box += [(0.0, None)] * (len(zone.start) - zone.n)
     result = minimize(
         objective,
-        start,
+        zone.start,
         method="SLSQP",
         bounds=box,
         constraints=[constraint],
         options={"ftol": 1e-14, "maxiter": 200},
     )
-    if zone.slack(result.x).min() < -1e-6 * scale:
-        return None
-    return np.asarray(result.x)
+    return np.asarray(result.x) if zone.feasible(result.x, scale) else None
 
 
 def friction_zone(case: Case, centre: Equilibrium | None = None) -> FrictionZone:
@@ -191,24 +245,22 @@ def friction_zone(case: Case, centre: Equilibrium | None = None) -> FrictionZone
     (default: the frictionless stable equilibrium of least whirl), with each ball's angular
     bounds and the best and worst whirl over it (see the module docstring).
 
+    With ball contact the zone holds every rest state whose balls do not overlap and
+    whose touching pairs carry forces λ ≥ 0 that, with friction, balance each ball
+    (chains held together by friction, or parted within it).
+
     Raises
     ------
     ValueError
-        If no centre is given and the case has no stable equilibrium, or if its balls
-        touch (a ``ball_radius``: the rest zone of pressed chains is not computed yet).
+        If no centre is given and the case has no stable equilibrium.
     """
-    if has_contact(case):
-        raise ValueError(
-            "friction_zone: balls with a ball_radius touch, and the rest zone of touching "
-            "balls (chains pressed together, with friction) is not computed yet"
-        )
     if centre is None:
         stable = find_equilibria(case).stable
         if not stable:
             raise ValueError("friction_zone: no stable equilibrium to take as the centre")
         centre = min(stable, key=lambda e: e.whirl_radius)
     model = compile_model(case.layout)
-    zone = _Zone(case, model, centre.coordinates)
+    zone = _Zone(case, model, centre)
     beta0 = np.array(centre.coordinates[5:])
     force_scale = max(float((zone.limit * normal_forces(case, centre.coordinates)).max()), 1e-300)
     message, status = "zone bounded", RESULTS.successful
@@ -222,23 +274,20 @@ def friction_zone(case: Case, centre: Equilibrium | None = None) -> FrictionZone
     bounds = np.column_stack([beta0, beta0])
     for i in range(zone.n):
         for side, sign in ((0, 1.0), (1, -1.0)):
-            found = _extreme(zone, beta0, lambda b, i=i, s=sign: s * (b[i] - beta0[i]), force_scale)
+            found = _extreme(zone, lambda z, i=i, s=sign: s * (z[i] - beta0[i]), force_scale)
             if found is None:
                 status, message = RESULTS.partial, f"ball {i + 1}: a bound did not converge"
                 continue
             bounds[i, side] = found[i]
             if abs(found[i] - beta0[i]) > math.pi * (1 - 1e-6):
                 message = f"ball {i + 1} can rest anywhere on its track (the zone is not bounded)"
-    best = _extreme(
-        zone, beta0, lambda b: zone.whirl(b) / max(centre.whirl_radius, 1e-300), force_scale
-    )
-    worst = _extreme(
-        zone, beta0, lambda b: -zone.whirl(b) / max(centre.whirl_radius, 1e-300), force_scale
-    )
+    whirl_scale = max(centre.whirl_radius, 1e-300)
+    best = _extreme(zone, lambda z: zone.whirl(z) / whirl_scale, force_scale)
+    worst = _extreme(zone, lambda z: -zone.whirl(z) / whirl_scale, force_scale)
     if best is None or worst is None:
         status, message = RESULTS.partial, "the whirl band did not converge"
-        best = beta0 if best is None else best
-        worst = beta0 if worst is None else worst
+        best = zone.start if best is None else best
+        worst = zone.start if worst is None else worst
     best_state, worst_state = zone.state(best), zone.state(worst)
     return FrictionZone(
         case,

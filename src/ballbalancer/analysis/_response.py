@@ -24,7 +24,6 @@ import numpy as np
 
 from ..case import Case, flatten
 from ._branches import ContinuationOptions
-from ._contact import has_contact
 from ._continuation import continuation
 from ._friction import friction_zone, has_friction
 from ._maps import MAP_FIELDS, summary_vector
@@ -92,7 +91,7 @@ def response_curve(
     grid = np.asarray(speeds, dtype=float)
     values = _grid_values(case, ["operation.speed"], [grid], workers)
     curve = _dataset(case, ["operation.speed"], [grid], values)
-    if has_friction(case) and not has_contact(case):  # (friction_zone: free balls)
+    if has_friction(case):
         band = np.array([_friction_band(case.with_overrides({"operation.speed": w})) for w in grid])
         for k, name in enumerate(("friction_best_whirl", "friction_worst_whirl")):
             what = "least" if k == 0 else "largest"

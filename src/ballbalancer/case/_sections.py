@@ -372,9 +372,9 @@ class Balancer(Section):
     contact_stiffness: float | None = quantity(
         None,
         "contact_stiffness",
-        "Hertz stiffness K of the ball-ball contact, F = K delta^1.5, in the compliant "
-        "contact law of implicit runs (rolling friction or method 'radau'); left out: steel "
-        "balls (E = 210 GPa, nu = 0.3), (4/3) E/(2(1-nu^2)) sqrt(r/2)",
+        "Hertz stiffness K of the ball-ball contact, F = K delta^1.5: given, transients use "
+        "the compliant Hertz-Tsuji law (Radau); left out, rigid balls and event-driven "
+        "impacts (steel: (4/3) E/(2(1-nu^2)) sqrt(r/2), E = 210 GPa, nu = 0.3)",
         bounds=POSITIVE,
         default=None,
     )

@@ -470,3 +470,18 @@ def torque_samples(kernels, times, states, p, profile, contact, out):
         out[k, 1] = omega_d
         out[k, 2] = tau[0]
     return True
+
+
+@jit
+def contact_event(kernels, t, y, p, profile, contact, impact):
+    """The contact events of another integrator's step end (the implicit path's): at
+    (t, y) resolve the impact of a gap just closed (``impact``), or open the closed pairs
+    that have parted and resolve any open pair that touches without parting; the rates of
+    y are updated in place and ``contact.closed`` set, exactly as between two DOP853
+    steps.  False if a complementarity problem has no solution."""
+    local = p.copy()
+    scratch = new_workspace(y.shape[0] // 2)
+    rates = np.empty(y.shape[0])
+    return _after_contact_event(
+        kernels, t, y, rates, local, profile, scratch, None, contact, impact
+    )

@@ -29,7 +29,7 @@ import numpy as np
 from .._cache import writable_cache_dir
 from .._status import BranchEnd
 from ..case import PARAMETERS, Layout, TorsionalDampingFrame, check_frame
-from . import _arclength, _dop853, _dynamics, _equilibrium
+from . import _arclength, _contact, _dop853, _dynamics, _equilibrium
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
 from ._integration import (
@@ -372,6 +372,31 @@ class CompiledModel:
             contact,
         )
         return Integration(*result)
+
+    def contact_event(
+        self,
+        t: float,
+        y: np.ndarray,
+        params: np.ndarray,
+        profile: SpeedTable,
+        contact: ContactSet,
+        impact: bool,
+    ) -> bool:
+        """The contact events at the end of an implicit step (:func:`._dop853.contact_event`):
+        ``y``'s rates (updated in place, ``y`` a float64 C array) and ``contact.closed``
+        become what they are after the impact (``impact``) or after the parted pairs are
+        opened and touching ones resolved; False if a contact problem has no solution."""
+        kernels = self._ready("contact")
+        args = float(t), y, _vec(params), _typed(profile), _typed(contact), bool(impact)
+        return bool(_dop853.contact_event(kernels, *args))
+
+    @staticmethod
+    def solve_lcp(matrix: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """z ≥ 0 with w = matrix·z + vector ≥ 0 and zᵀw = 0 for a symmetric positive definite
+        ``matrix`` (:func:`._contact.solve_lcp`, Murty's principal pivoting); None if it
+        fails."""
+        z, w = np.empty(len(vector)), np.empty(len(vector))
+        return (z, w) if _contact.solve_lcp(_matrix(matrix), _vec(vector), z, w) else None
 
     def motor_accelerations(
         self,

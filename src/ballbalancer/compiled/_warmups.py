@@ -63,6 +63,9 @@ def _warm_integrator(model: CompiledModel, motor: bool, touching: bool) -> None:
         model.motor_accelerations(np.zeros((0, width)), p, drive, contact)
     else:
         model.torque_samples(empty, np.zeros((0, width)), p, profile, contact)
+    if contact is not None and drive is None:  # the implicit path's contact events
+        model.contact_event(0.0, np.zeros(width), p, profile, contact, False)
+        model.solve_lcp(np.eye(1), np.zeros(1))
 
 
 #: Each task's warm-up: its drivers, called once with the types of real calls.

@@ -12,6 +12,8 @@ from ._batch import simulate_batch as simulate_batch
 from ._compliant import CompliantContact as CompliantContact
 from ._compliant import compliant_contact as compliant_contact
 from ._compliant import compliant_terms as compliant_terms
+from ._compliant import is_compliant as is_compliant
+from ._compliant import steel_stiffness as steel_stiffness
 from ._compliant import tsuji_damping as tsuji_damping
 from ._cycles import CycleSet as CycleSet
 from ._cycles import find_cycles as find_cycles

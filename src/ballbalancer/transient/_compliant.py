@@ -19,11 +19,13 @@ continuous: both terms vanish as δ → 0.  It acts on Δ as the generalised for
 outwards onto its race by F sin(Δ/2), which adds to the ball's normal force N_i of the
 rolling friction.  The potential of the elastic part is (2/5) K δ^{5/2}.
 
-``balancer.contact_stiffness`` sets K; left out, K is Hertz's for two steel spheres of
-radius r, K = (4/3) E* √(r/2) with E* = E / (2(1 − ν²)), E = 210 GPa, ν = 0.3 (Johnson,
-*Contact Mechanics*, 1985, §4.2): for r = 12.7 mm, 1.2e10 N/m^1.5.  Balls then overlap as
-much as real ones do, ~1e-4 r in a brisk impact (``Trajectory.contact_summary`` reports
-the largest); a stiffer K brings the law closer to rigid contact at more steps.
+The law is the case's choice: a run is compliant when a plane with contact gives
+``balancer.contact_stiffness`` (K; :func:`is_compliant`), and event-driven (rigid balls)
+otherwise.  A plane of a compliant run that leaves K out takes Hertz's for two steel
+spheres of radius r, K = (4/3) E* √(r/2) with E* = E / (2(1 − ν²)), E = 210 GPa, ν = 0.3
+(Johnson, *Contact Mechanics*, 1985, §4.2): for r = 12.7 mm, 1.2e10 N/m^1.5.  Balls then
+overlap as much as real ones do, ~1e-4 r in a brisk impact (``Trajectory.contact_summary``
+reports the largest); a stiffer K brings the law closer to rigid contact at more steps.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ __all__ = [
     "CompliantTerms",
     "compliant_contact",
     "compliant_terms",
+    "is_compliant",
+    "steel_stiffness",
     "tsuji_damping",
 ]
 
@@ -82,16 +86,27 @@ class CompliantContact(ReadOnlyArrays):
         return float(np.sum(0.4 * self.stiffness * overlap**2.5))
 
 
-def compliant_contact(case: Case, pairs: ContactPairs) -> CompliantContact:
-    """The compliant law of ``pairs`` in ``case``."""
-    stiffness, damping, track = [], [], []
+def is_compliant(case: Case) -> bool:
+    """Whether the case's ball contact is compliant: a plane with contact gives
+    ``contact_stiffness`` (else contact is event-driven)."""
+    return any(plane.contact and plane.contact_stiffness is not None for plane in case.planes)
+
+
+def steel_stiffness(ball_radius: float) -> float:
+    """Hertz's K (N/m^1.5) of two steel spheres of radius ``ball_radius`` (m)."""
     modulus = STEEL_MODULUS / (2.0 * (1.0 - STEEL_POISSON**2))
+    return 4.0 / 3.0 * modulus * math.sqrt(0.5 * ball_radius)
+
+
+def compliant_contact(case: Case, pairs: ContactPairs) -> CompliantContact:
+    """The compliant law of ``pairs`` in ``case`` (steel where a plane leaves K out)."""
+    stiffness, damping, track = [], [], []
     for j in pairs.plane:
         plane = case.planes[int(j)]
         if plane.contact_stiffness is not None:
             stiffness.append(plane.contact_stiffness)
         else:
-            stiffness.append(4.0 / 3.0 * modulus * math.sqrt(0.5 * float(plane.ball_radius or 0)))
+            stiffness.append(steel_stiffness(float(plane.ball_radius or 0.0)))
         damping.append(tsuji_damping(plane.effective_restitution))
         track.append(plane.track_radius)
     return CompliantContact(

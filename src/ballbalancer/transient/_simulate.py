@@ -13,7 +13,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Mapping, Sequence
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,15 +22,15 @@ from ..analysis import (
     contact_pairs,
     contact_set,
     event_counts,
-    friction_forces,
     has_contact,
     has_friction,
     sample_probe,
 )
 from ..case import PARAMETERS, Case
-from ..compiled import CompiledModel, Run, SpeedTable, compile_model
-from ._compliant import CompliantContact, CompliantTerms, compliant_contact, compliant_terms
+from ..compiled import Run, SpeedTable, compile_model
+from ._compliant import compliant_contact, is_compliant
 from ._drive import simulate_driven
+from ._implicit import radau
 from ._outcome import with_outcome
 from ._profile import SpeedProfile
 from ._setup import initial_vector, integrator_controls, phase_slot, sample_times, state_scales
@@ -39,88 +39,6 @@ from ._trajectory import IntegratorOptions, Trajectory
 __all__ = ["simulate"]
 
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
-
-
-def _radau(
-    model: CompiledModel,
-    params: np.ndarray,
-    profile: SpeedProfile,
-    phase: int,
-    y: np.ndarray,
-    t0: float,
-    t_end: float,
-    t_eval: np.ndarray,
-    rtol: float,
-    atol: np.ndarray,
-    friction: Case | None = None,
-    compliant: CompliantContact | None = None,
-) -> Any:
-    """SciPy's Radau with the compiled rhs and exact Jacobian; with ``friction`` (the case,
-    when it has rolling friction) the balls' regularised Coulomb resistance
-    (:func:`~ballbalancer.analysis.friction_forces`) is added, with its β̇ derivative; with
-    ``compliant`` the compliant ball contact (:mod:`._compliant`), which also presses the
-    touching balls onto their races."""
-    import scipy.integrate  # only for the stiff fallback: it costs a start-up import
-
-    def local(t: float) -> tuple[np.ndarray, float]:
-        omega, omega_d = profile.speed_and_rate(t)
-        p = params.copy()
-        p[_OMEGA] = omega
-        if phase >= 0:
-            p[phase] = profile.spin_angle(t)
-        return p, omega_d
-
-    size = len(y) // 2
-
-    def resisted(state: np.ndarray, p: np.ndarray, column: int) -> np.ndarray:
-        """M⁻¹ Q_f (``column`` 0) or M⁻¹ ∂Q_f/∂β̇ (1: the balls' columns) of the friction."""
-        q, u = state[:size], state[size:]
-        assert friction is not None
-        values = friction_forces(friction, q, u, float(p[_OMEGA]))[column]
-        rows = np.diag(values) if column else values
-        rotor = np.zeros((5, *rows.shape[1:]))  # the friction acts on the balls only
-        return np.linalg.solve(model.mass_matrix(q, p), np.concatenate([rotor, rows]))
-
-    def touching(state: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, CompliantTerms, Any]:
-        """M, the contact terms and the friction terms (None without friction)."""
-        assert compliant is not None
-        q, u = state[:size], state[size:]
-        mass = model.mass_matrix(q, p)
-        terms = compliant_terms(compliant, q, u, mass)
-        rough = None
-        if friction is not None:
-            rough = friction_forces(friction, q, u, float(p[_OMEGA]), terms.pressure)
-        return mass, terms, rough
-
-    def fun(t: float, state: np.ndarray) -> np.ndarray:
-        p, omega_d = local(t)
-        rates = model.rhs(state, p, omega_d)
-        if compliant is not None:
-            mass, terms, rough = touching(state, p)
-            load = terms.force.copy()
-            if rough is not None:
-                load[5:] += rough[0]
-            rates[size:] += np.linalg.solve(mass, load)
-        elif friction is not None:
-            rates[size:] += resisted(state, p, 0)
-        return rates
-
-    def jac(t: float, state: np.ndarray) -> np.ndarray:
-        p, omega_d = local(t)
-        matrix = model.state_matrix(state, p, omega_d)
-        if compliant is not None:
-            mass, terms, rough = touching(state, p)
-            damping = terms.damping.copy()
-            if rough is not None:
-                damping[5:, 5:] += np.diag(rough[1])
-            matrix[size:] += np.linalg.solve(mass, np.hstack([terms.stiffness, damping]))
-        elif friction is not None:
-            matrix[size:, size + 5 :] += resisted(state, p, 1)
-        return matrix
-
-    return scipy.integrate.solve_ivp(
-        fun, (t0, t_end), y, method="Radau", jac=jac, t_eval=t_eval, rtol=rtol, atol=atol
-    )
 
 
 def simulate(
@@ -173,12 +91,12 @@ def simulate(
     options = options or IntegratorOptions()
     friction = case if has_friction(case) else None
     touching = has_contact(case)
-    if friction is not None:  # the regularised Coulomb law is stiff: Radau
+    compliant = touching and is_compliant(case)
+    stiff = "rolling friction" if friction is not None else "compliant contact"
+    if friction is not None or compliant:  # stiff by design: Radau
         if options.method == "dop853":
-            raise ValueError("method 'dop853': rolling friction is stiff; use 'auto' or 'radau'")
+            raise ValueError(f"method 'dop853': {stiff} is stiff; use 'auto' or 'radau'")
         options = dataclasses.replace(options, method="radau")
-    # contact is event-driven in the compiled DOP853, compliant in Radau
-    compliant = touching and options.method == "radau"
     profile = profile or SpeedProfile.constant(case.operation.speed)
     t_eval = sample_times(t_end, t_eval, samples)
     y0 = initial_vector(case, initial)
@@ -197,7 +115,7 @@ def simulate(
     law = None
     if pairs is not None and compliant:
         law = compliant_contact(case, pairs)
-    elif pairs is not None:
+    elif pairs is not None:  # event-driven, in DOP853 and in Radau alike
         contact = contact_set(pairs, max(profile.speeds), len(y0) // 2)
     part = _Part("dop853", IntegratorStatus.REACHED_END, 0.0, 0, 0, 0, 0, -1.0)
     if options.method in ("auto", "dop853"):
@@ -215,42 +133,43 @@ def simulate(
             done.settle_time,
         )
     status, message = part.status.result, part.status.message
-    if contact is not None and part.status.stiff:
-        message += " (no implicit fallback with ball contact)"
-    elif options.method == "radau" or (options.method == "auto" and part.status.stiff):
+    if options.method == "radau" or (options.method == "auto" and part.status.stiff):
         method, start = ("radau", 0.0) if options.method == "radau" else ("dop853+radau", part.t)
         y_start = y0 if options.method == "radau" else y
         remaining = t_eval[t_eval > start] if start > 0 else t_eval
-        sol = _radau(
+        implicit = radau(
             model,
             params,
             profile,
             phase,
             y_start,
-            start,
-            float(t_end),
+            (start, float(t_end)),
             remaining,
             options.rtol,
             atol,
-            friction,
-            law,
+            friction=friction,
+            compliant=law,
+            rigid=None if contact is None or pairs is None else (pairs, contact, table),
         )
-        n_out = len(t_eval) - len(remaining) + sol.y.shape[1]
-        out[len(t_eval) - len(remaining) : n_out] = sol.y.T
-        t_reached = float(sol.t[-1]) if sol.t.size else start
-        status = RESULTS.successful if sol.success else RESULTS.max_steps_reached
-        message = "reached t_end" if sol.success else f"Radau: {sol.message}"
-        if sol.success and part.status.stiff:
+        n_out = len(t_eval) - len(remaining) + len(implicit.t)
+        out[len(t_eval) - len(remaining) : n_out] = implicit.y
+        status = RESULTS.successful if implicit.success else RESULTS.max_steps_reached
+        if implicit.message == "contact failed":
+            status = IntegratorStatus.CONTACT_FAILED.result
+            message = IntegratorStatus.CONTACT_FAILED.message
+        else:
+            message = implicit.message
+        if implicit.success and part.status.stiff:
             message = (
                 f"DOP853 stopped at t = {start:.6g} s ({part.status.message}); Radau went on "
                 "to t_end"
             )
         part = part._replace(
             method=method,
-            t=t_reached,
+            t=implicit.t_final,
             samples=n_out,
-            nfev=part.nfev + sol.nfev,
-            steps=part.steps + len(sol.t),
+            nfev=part.nfev + implicit.nfev,
+            steps=part.steps + implicit.steps,
         )
     kept = slice(0, part.samples)
     torque = np.full((part.samples, 3), np.nan)
