@@ -181,3 +181,20 @@ def test_a_bare_word_is_not_read_as_a_value() -> None:
     result = CliRunner().invoke(app, ["simulate", REFERENCE, "--t-end", "1", "--ramp", "a:b:c"])
     assert result.exit_code == 2 and "--ramp FROM" in result.stderr
     assert "no number" in result.stderr and "[time]" not in result.stderr
+
+
+def test_a_newton_end_that_is_no_root_is_rejected() -> None:
+    """Found by the hypothesis test above: 6391 kg at 1 rad/s on supports of 3.6e11 N/m.
+    Newton stopped on its step at a point of scaled residual 1.6e-6 next to the true root;
+    it is rejected, and the status says the search was partial."""
+    case = reference_case().with_overrides(
+        {
+            "rotor.mass": 6391.25,
+            "operation.speed": 1.0,
+            "support.stiffness": 364112948898.75,
+            "rotor.eccentricity": 0.0625,
+        }
+    )
+    found = find_equilibria(case)
+    assert found.equilibria and all(e.residual < 1e-8 for e in found)
+    assert found.status.name == "partial" and "rejected" in found.message

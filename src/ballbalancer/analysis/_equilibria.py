@@ -55,6 +55,8 @@ __all__ = [
 # planar limit are exactly singular; the golden-ratio fraction avoids any resonance.
 _LATTICE_SHIFT = 0.5 * (math.sqrt(5.0) - 1.0)
 _SAME_POINT = 1e-7  # scaled distance under which two roots are one
+#: The largest scaled residual of a root that is listed as an equilibrium.
+ACCEPTED_RESIDUAL = 1e-8
 
 
 @lru_cache(maxsize=32)
@@ -292,7 +294,11 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     converged = results.status == NewtonStatus.CONVERGED
     inside = np.all(np.abs(states[:, 3:5]) <= options.max_tilt, axis=1)
     roots = canonical_states(states[converged & inside], layout.planes)
-    found = _describe_all(cluster_roots(roots, scales), model, params, case, scales, options)
+    described = _describe_all(cluster_roots(roots, scales), model, params, case, scales, options)
+    # Newton can stop on its step size at a point that is no root (ill-conditioned cases:
+    # 1 rad/s on supports of 4e11 N/m left a scaled residual of 1.6e-6): not an equilibrium
+    found = [e for e in described if e.residual <= ACCEPTED_RESIDUAL]
+    n_rejected = len(described) - len(found)
     found = _merge_families(found, scales)
     cut_short = False
     if has_contact(case):  # balls that touch: drop overlapping states, add the chains
@@ -302,7 +308,7 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     n_converged = int(converged.sum())
     n_outside = int((converged & ~inside).sum())
     n_failed = count - n_converged
-    lattice_failed = len(starts) - n_converged  # (chain configurations fail by design)
+    lattice_failed = len(starts) - n_converged + n_rejected  # (chains fail by design)
     if not found and lattice_failed:
         status = RESULTS.search_failed
         message = (
@@ -324,6 +330,10 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
             f"{n_failed} starts did not converge, {n_outside} converged outside |γ| ≤ "
             f"{options.max_tilt:.3g} rad"
         )
+        if n_rejected:
+            message += (
+                f"; {n_rejected} Newton ends rejected (scaled residual above {ACCEPTED_RESIDUAL:g})"
+            )
         if has_contact(case):
             n_chains = sum(bool(e.contacts) for e in found)
             message += f"; {n_chains} with touching balls (chains)"
