@@ -4,8 +4,8 @@ Runs from random ball positions (the starts of :func:`~._basins.random_starts`) 
 doubling pieces, until they rest or repeat (:mod:`._basins`); each periodic end is refined
 by shooting (:func:`~._outcome.refine_outcome`: period, Floquet multipliers, measures), and
 orbits that agree in period, largest and mean whirl and ball drift rates (1e-5 relative)
-are one.  Transients find the attracting cycles only: unstable ones need the continuation
-of cycle branches from Hopf points, which is not built yet — the message says so.
+are one.  Transients find the attracting cycles only; the cycle branches born at Hopf
+points, stable and unstable, are :func:`~._cycle_branch.hopf_cycle_branch`'s.
 """
 
 from __future__ import annotations
@@ -106,8 +106,8 @@ def find_cycles(case: Case, starts: int = 16, limit: float = 400.0, seed: int = 
     message = (
         f"{len(cycles)} periodic orbits from {starts} random starts"
         + (f" ({', '.join(f'{v} ended {k}' for k, v in sorted(ends.items()))})" if ends else "")
-        + "; transients find attracting orbits only (unstable ones need cycle continuation, "
-        "not yet built)"
+        + "; transients find attracting orbits only (cycles --param follows the branches "
+        "born at Hopf points)"
     )
     status = RESULTS.partial if failed else RESULTS.successful
     if failed:

@@ -1,0 +1,102 @@
+"""Benchmark: periodic orbits with their Floquet multipliers, against the usual researcher's
+path, in one run.
+
+Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours:
+:func:`ballbalancer.transient.hopf_cycle_branch` (``solve_bvp`` collocation with the
+compiled Jacobian, Magnus monodromy), warm, per cycle of a 6-cycle branch.  Baseline: sympy
+``lambdify`` of the same model, ``numpy.linalg.solve`` for q̈, SciPy ``solve_ivp``
+(DOP853, rtol 1e-9) as the flow, and ``scipy.optimize.root`` (hybr) on the single-shooting
+residual φ_T(y₀) − y₀ with x_c(y₀) fixed, from the collocation orbit of the same speed
+perturbed by 1e-3 in one ball angle; then the monodromy by central differences of the flow.
+Goal (issue 13): one orbit with its multipliers ≤ 50 ms warm; a 200-point branch ≤ 5 s.
+
+Run:  python benchmarks/bench_cycles.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.integrate
+import scipy.optimize
+import sympy as sp
+
+from ballbalancer import reference_case
+from ballbalancer.analysis import continuation, scales_of
+from ballbalancer.model import derive
+from ballbalancer.transient import hopf_cycle_branch
+
+
+def baseline_flow(params: np.ndarray):
+    model = derive(2)
+    s = model.symbols
+    args = (s.q, s.u, s.params, s.omega_d)
+    mass = sp.lambdify(args, model.mass_matrix, modules="numpy", cse=True)
+    forcing = sp.lambdify(args, model.forcing, modules="numpy", cse=True)
+
+    def rhs(t, y):
+        q, u = y[:7], y[7:]
+        acc = np.linalg.solve(mass(q, u, params, 0.0), np.ravel(forcing(q, u, params, 0.0)))
+        return np.concatenate([u, acc])
+
+    def flow(y0: np.ndarray, period: float) -> np.ndarray:
+        sol = scipy.integrate.solve_ivp(rhs, (0.0, period), y0, method="DOP853", rtol=1e-9)
+        return sol.y[:, -1]
+
+    return flow
+
+
+def baseline_orbit(case, y_guess: np.ndarray, period: float):
+    flow = baseline_flow(case.parameter_vector())
+    scale = scales_of(case)
+    weights = np.concatenate([scale.variable, scale.variable * case.operation.speed])
+
+    def residual(free: np.ndarray) -> np.ndarray:
+        y0 = np.concatenate([[y_guess[0]], free[:-1]])
+        return (flow(y0, free[-1]) - y0) / weights
+
+    start = np.concatenate([y_guess[1:], [period]])
+    found = scipy.optimize.root(residual, start, method="hybr", options={"xtol": 1e-10})
+    y0 = np.concatenate([[y_guess[0]], found.x[:-1]])
+    monodromy = np.empty((14, 14))
+    for j in range(14):
+        step = np.zeros(14)
+        step[j] = 1e-5 * weights[j]
+        change = flow(y0 + step, found.x[-1]) - flow(y0 - step, found.x[-1])
+        monodromy[:, j] = change / (2 * step[j])
+    return found.x[-1], np.linalg.eigvals(monodromy), found.nfev
+
+
+def main() -> None:
+    case = reference_case()
+    hopf = next(b for b in continuation(case, "operation.speed", 90, 110).bifurcations)
+    hopf_cycle_branch(case, "operation.speed", hopf, points=1)  # load the kernels
+    start = time.perf_counter()
+    branch = hopf_cycle_branch(case, "operation.speed", hopf, points=6, first=4e-3, growth=2.0)
+    per_cycle = (time.perf_counter() - start) / len(branch)
+    k = len(branch) - 1
+    at = case.with_overrides({"operation.speed": float(branch.values[k])})
+    guess = branch.states[k].copy()
+    guess[5] += 1e-3
+    start = time.perf_counter()
+    period, multipliers, nfev = baseline_orbit(at, guess, float(branch.periods[k]))
+    t_base = time.perf_counter() - start
+    print(f"ours:     {per_cycle:.3f} s per cycle with its multipliers (warm)")
+    print(f"baseline: {t_base:.3f} s for one orbit ({nfev} shooting flows, then the monodromy)")
+    print(f"ratio:    {t_base / per_cycle:.1f}x")
+    print(f"periods:  ours {branch.periods[k]:.10f} s, baseline {period:.10f} s")
+    second = np.sort(np.abs(multipliers))[-2]
+    print(
+        f"second |multiplier|: ours {np.sort(np.abs(branch.multipliers[k]))[-2]:.6f}, "
+        f"baseline {second:.6f}"
+    )
+    print(
+        f"goals: one orbit <= 0.05 s ({'met' if per_cycle <= 0.05 else 'NOT met'}); "
+        f"200-point branch <= 5 s ({'met' if 200 * per_cycle <= 5 else 'NOT met'}: "
+        f"{200 * per_cycle:.0f} s)"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,100 @@
+"""Cycle branches born at a Hopf point (issue 13): collocation from the reference case's
+supercritical Hopf point at 99.895 rad/s, where the balanced state gains stability.
+
+Checked against the normal form (Kuznetsov 2004, §3.5): the amplitude grows like
+√|μ − μ_H|, the period tends to 2π/ω_H, and with l₁ < 0 the cycles are stable and lie where
+the equilibrium is unstable; against an independent integrator (the compiled DOP853 flow of
+shooting returns the cycle's start after one period, and gives its Floquet multipliers);
+and against a long transient started near a cycle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ballbalancer import find_equilibria, reference_case
+from ballbalancer.analysis import continuation
+from ballbalancer.transient import hopf_cycle_branch, simulate
+from ballbalancer.transient._orbit import section_returns, shoot_orbit
+
+
+@pytest.fixture(scope="module")
+def branch():
+    case = reference_case()
+    found = continuation(case, "operation.speed", 90.0, 110.0)
+    hopf = next(b for b in found.bifurcations if b.type == "hopf")
+    assert hopf.criticality == "supercritical"
+    return hopf_cycle_branch(case, "operation.speed", hopf, points=7, first=4e-3, growth=2.0)
+
+
+def test_amplitude_and_period_follow_the_normal_form(branch) -> None:
+    """(μ_H − μ)/ε² is constant to 1 % over ε = 4e-3 … 1.6e-2, and T − 2π/ω_H ∝ ε² → 0:
+    amplitude ∝ √|μ − μ_H|, period → 2π/|Im λ|."""
+    assert branch.status.name == "successful" and len(branch) == 7
+    hopf = branch.hopf
+    shift = (hopf.parameter - branch.values) / branch.amplitudes**2
+    assert np.all(shift > 0)  # below μ_H: where the balanced state is unstable
+    np.testing.assert_allclose(shift[:3], shift[0], rtol=1e-2)
+    excess = branch.periods - 2 * math.pi / hopf.frequency
+    np.testing.assert_allclose(
+        excess[:4] / branch.amplitudes[:4] ** 2, excess[0] / 16e-6, rtol=2e-2
+    )
+    assert abs(excess[0]) < 1e-4
+
+
+def test_supercritical_cycles_are_stable_where_the_equilibrium_is_not(branch) -> None:
+    """l₁ < 0: the cycles are stable, the balanced equilibrium at their speed unstable
+    (its largest Re λ > 0); one multiplier is 1 to 1e-8."""
+    case = reference_case()
+    for k in (4, 6):
+        assert branch.stability[k] == "stable"
+        multipliers = branch.multipliers[k]
+        assert np.abs(multipliers - 1.0).min() < 1e-8
+        at = find_equilibria(case.with_overrides({"operation.speed": float(branch.values[k])}))
+        balanced = min(at.equilibria, key=lambda e: e.whirl_radius)
+        assert balanced.balanced and balanced.stability.max_real > 0
+
+
+def test_cycles_agree_with_shooting_and_a_long_transient(branch) -> None:
+    """The compiled DOP853 flow (rtol 1e-12) returns the cycle's start after its period to
+    1e-10 (scaled; shooting takes no Newton step), with the same second multiplier to
+    1e-5; a 150 s run from the start, perturbed, stays on the cycle: its returns to a
+    Poincaré section come every T to 1e-4."""
+    case = reference_case()
+    k = 5
+    at = case.with_overrides({"operation.speed": float(branch.values[k])})
+    orbit = shoot_orbit(at, branch.states[k], float(branch.periods[k]))
+    assert orbit is not None and orbit.residual < 1e-10
+    assert orbit.period == pytest.approx(branch.periods[k], rel=1e-10)
+    second = np.sort(np.abs(branch.multipliers[k]))[-2]
+    assert np.sort(np.abs(orbit.multipliers))[-2] == pytest.approx(second, abs=1e-5)
+    start = branch.states[k].copy()
+    start[5] += 1e-3
+    run = simulate(at, 150.0, initial=start, samples=15001)
+    returns = [t for t, _ in section_returns(run.times[7500:], run.states[7500:])]
+    assert np.diff(returns).mean() == pytest.approx(branch.periods[k], rel=1e-4)
+
+
+def test_cli_cycles_follows_the_hopf_branches() -> None:
+    """``cycles --param --from --to --json``: one branch per Hopf point, its cycles below
+    μ_H; --param without a range is refused with exit status 2."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+
+    runner = CliRunner()
+    args = ["cycles", "examples/reference.toml", "--param", "operation.speed"]
+    result = runner.invoke(app, [*args, "--from", "90", "--to", "110", "--points", "3", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    (branch,) = data["hopf_branches"]
+    assert branch["hopf"]["criticality"] == "supercritical" and len(branch["cycles"]) == 3
+    assert all(c["param"] < branch["hopf"]["param"] for c in branch["cycles"])
+    assert {"period", "floquet_multipliers", "stability", "max_whirl"} <= set(branch["cycles"][0])
+    refused = runner.invoke(app, [*args, "--from", "90"])
+    assert refused.exit_code == 2 and "go together" in refused.output
