@@ -17,7 +17,7 @@ import pytest
 
 from ballbalancer import find_equilibria, reference_case
 from ballbalancer.analysis import continuation
-from ballbalancer.transient import hopf_cycle_branch, simulate
+from ballbalancer.transient import continue_cycle, hopf_cycle_branch, simulate
 from ballbalancer.transient._orbit import section_returns, shoot_orbit
 
 
@@ -98,3 +98,30 @@ def test_cli_cycles_follows_the_hopf_branches() -> None:
     assert {"period", "floquet_multipliers", "stability", "max_whirl"} <= set(branch["cycles"][0])
     refused = runner.invoke(app, [*args, "--from", "90"])
     assert refused.exit_code == 2 and "go together" in refused.output
+
+
+def test_a_circulating_cycle_is_continued_in_speed() -> None:
+    """The orbit that every run of the planar rotor at 0.97 ω_c ends on (both balls turning
+    back once per 4.3436655 s, tests/test_cycles.py), found here from a 400 s run and
+    shooting, continued in speed by pseudo-arclength: its first cycle has shooting's
+    period to 1e-9; every cycle is closed by the compiled flow (an independent integrator)
+    to 1e-9 scaled, with one multiplier 1 to 1e-7; the period falls with speed, the cycles
+    stay stable."""
+    base = reference_case().with_overrides({"balancer.tilt": 0.0})
+    case = base.with_overrides({"operation.speed": 0.97 * base.critical_speed})
+    run = simulate(case, 400.0, samples=40001)
+    returns = section_returns(run.times[20000:], run.states[20000:])
+    orbit = shoot_orbit(case, returns[-1][1], 4.3436655)
+    assert orbit is not None and list(orbit.turns) == [-1, -1]
+    found = continue_cycle(
+        case, "operation.speed", orbit.state, orbit.period, to=0.99 * base.critical_speed, points=3
+    )
+    assert found.status.name == "successful" and len(found) == 3
+    assert found.periods[0] == pytest.approx(orbit.period, rel=1e-9)
+    assert np.all(np.diff(found.values) > 0) and np.all(np.diff(found.periods) < 0)
+    for k in range(len(found)):
+        at = case.with_overrides({"operation.speed": float(found.values[k])})
+        check = shoot_orbit(at, found.states[k], float(found.periods[k]))
+        assert check is not None and check.residual < 1e-9
+        assert np.abs(found.multipliers[k] - 1.0).min() < 1e-7
+        assert found.stability[k] == "stable"

@@ -117,6 +117,7 @@ def _hopf_branches(
     console = wide_console()
     for branch in branches:
         hopf = branch.hopf
+        assert hopf is not None
         table = Table(
             title=f"Cycles from the Hopf point at {param} = {hopf.parameter:.8g} "
             f"({hopf.criticality}, ω_H = {hopf.frequency:.6g} rad/s)"

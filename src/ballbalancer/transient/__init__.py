@@ -17,6 +17,7 @@ from ._compliant import steel_stiffness as steel_stiffness
 from ._compliant import tsuji_damping as tsuji_damping
 from ._cycle_branch import CycleBranch as CycleBranch
 from ._cycle_branch import hopf_cycle_branch as hopf_cycle_branch
+from ._cycle_continuation import continue_cycle as continue_cycle
 from ._cycles import CycleSet as CycleSet
 from ._cycles import find_cycles as find_cycles
 from ._extend import simulate_until_settled as simulate_until_settled

@@ -14,10 +14,11 @@ and a mesh refined on the residual: Kierzenka & Shampine, ACM TOMS 27 (2001) 299
 the exact compiled Jacobian ∂F/∂y and ∂F/∂μ by central differences.  The branch is continued
 in the amplitude ε from the Hopf point (μ follows, so a fold of cycles, where μ turns, is
 passed and reported); each cycle's Floquet multipliers are the eigenvalues of its monodromy
-matrix, the product over the collocation mesh (each interval halved) of fourth-order Magnus
-steps
-exp(T h/2 (A₁ + A₂) + √3 T² h²/12 [A₂, A₁]) at the Gauss points (Iserles & Nørsett, Phil.
-Trans. R. Soc. A 357 (1999) 983), which is stable for the fast decaying rotor modes.
+matrix, the product over the collocation mesh of sixth-order Magnus steps exp(Ω) with ∂F/∂y
+at the three Gauss points (Blanes, Casas & Ros, BIT 40 (2000) 434–450), taken along the
+compiled DOP853 flow from the cycle's start (rtol 1e-12; the collocation's cubic interpolant
+alone leaves the trivial multiplier off by its tolerance), which is stable for the fast
+decaying rotor modes.
 
 Near a supercritical Hopf point (l₁ < 0) the amplitude grows like √|μ − μ_H| on the side
 where the equilibrium is unstable, the cycles are stable, and the period tends to 2π/ω.
@@ -26,8 +27,9 @@ where the equilibrium is unstable, the cycles are stable, and the period tends t
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -36,16 +38,28 @@ from .._status import RESULTS
 from ..analysis import Bifurcation, scales_of
 from ..case import Case
 from ..compiled import CompiledModel, compile_model
+from ._profile import SpeedProfile
+from ._trajectory import IntegratorOptions
 
-__all__ = ["CycleBranch", "hopf_cycle_branch"]
+__all__ = ["CycleBranch", "CycleProblem", "CycleRow", "assemble_branch", "hopf_cycle_branch"]
 
 #: solve_bvp's residual tolerance and node limit for each cycle.
 _TOLERANCE = 1e-9
 _MAX_NODES = 20_000
 _DIFFERENCE = 1e-6  # ∂F/∂μ: central difference step, relative to |μ| (or 1)
-#: Magnus steps per mesh interval: the trivial multiplier comes out 1 to ~1e-9 (one step
-#: a mesh interval: ~1e-8)
-_MAGNUS_SPLIT = 2
+#: The Gauss–Legendre points of an interval, where the sixth-order Magnus step samples ∂F/∂y.
+_GAUSS = (0.5 - math.sqrt(15.0) / 10.0, 0.5, 0.5 + math.sqrt(15.0) / 10.0)
+
+
+class CycleRow(NamedTuple):
+    """One computed cycle of a branch."""
+
+    parameter: float
+    amplitude: float
+    period: float
+    max_whirl: float
+    state: np.ndarray
+    multipliers: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +75,7 @@ class CycleBranch(ReadOnlyArrays):
 
     case: Case
     parameter: str
-    hopf: Bifurcation
+    hopf: Bifurcation | None
     values: np.ndarray
     amplitudes: np.ndarray
     periods: np.ndarray
@@ -80,7 +94,7 @@ class CycleBranch(ReadOnlyArrays):
     def to_dict(self) -> dict[str, Any]:
         return {
             "parameter": self.parameter,
-            "hopf": self.hopf.to_dict(),
+            "hopf": None if self.hopf is None else self.hopf.to_dict(),
             "cycles": [
                 {
                     "param": float(self.values[k]),
@@ -99,32 +113,59 @@ class CycleBranch(ReadOnlyArrays):
         }
 
 
-class _Problem:
-    """The scaled periodic boundary-value problem of one branch."""
+class CycleProblem:
+    """The scaled periodic boundary-value problem of one cycle branch in ``key``: z′ =
+    T F(z, μ)/s with z(1) − z(0) = ``winding`` (2π k/s on the ball angles: balls that
+    circulate relative to the rotor), closed by ``condition`` (za, (T, μ)) → 2 values
+    (a phase condition and the branch's own: an amplitude, or an arclength)."""
 
-    def __init__(self, case: Case, key: str, hopf: Bifurcation) -> None:
+    def __init__(
+        self,
+        case: Case,
+        key: str,
+        mu: float,
+        turns: np.ndarray | None = None,
+        tolerance: float = _TOLERANCE,
+    ) -> None:
+        self.case, self.key, self.tolerance = case, key, tolerance
         self.model: CompiledModel = compile_model(case.layout)
         self.params = case.parameter_vector()
         self.index = case.resolve(key, need="continuable").index
-        self.params[self.index] = hopf.parameter
+        self.params[self.index] = mu
         size = case.layout.size
-        scales = scales_of(case.with_overrides({key: hopf.parameter}))
-        omega = max(case.with_overrides({key: hopf.parameter}).operation.speed, 1.0)
+        at = case.with_overrides({key: mu})
+        scales = scales_of(at)
+        omega = max(at.operation.speed, 1.0)
         self.scale = np.concatenate([scales.variable, scales.variable * omega])
-        self.centre = np.concatenate([hopf.state, np.zeros(size)]) / self.scale
-        matrix = self.model.equilibrium_state_matrix(hopf.state, self.params)
-        values, vectors = np.linalg.eig(matrix)
-        k = int(np.argmin(np.abs(values - 1j * hopf.frequency)))
-        self.frequency = float(abs(values[k].imag))
-        vector = vectors[:, k] if values[k].imag > 0 else np.conj(vectors[:, k])
-        vector = vector / self.scale
-        # turn v so that its real and imaginary parts are orthogonal, then |Re v| = 1
-        turn = 0.5 * math.atan2(
-            -2 * vector.real @ vector.imag, vector.real @ vector.real - vector.imag @ vector.imag
+        self.winding = np.zeros(2 * size)
+        if turns is not None:
+            self.winding[5:size] = 2 * math.pi * np.asarray(turns) / self.scale[5:size]
+        self.condition: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None
+
+    def solve(self, mesh: np.ndarray, guess: np.ndarray, unknowns: np.ndarray) -> Any:
+        """``solve_bvp`` of this problem from ``guess`` on ``mesh`` with (T, μ) =
+        ``unknowns``."""
+        from scipy.integrate import solve_bvp
+
+        return solve_bvp(
+            self.fun,
+            self.bc,
+            mesh,
+            guess,
+            p=unknowns,
+            fun_jac=self.jacobians,
+            tol=self.tolerance,
+            max_nodes=_MAX_NODES,
         )
-        vector = vector * np.exp(1j * turn)
-        self.vector = vector / np.linalg.norm(vector.real)
-        self.amplitude = 0.0
+
+    def measure(self, sol: Any, amplitude: float) -> CycleRow:
+        """One cycle of the branch: μ, ε, T, largest whirl, y(0) and the multipliers."""
+        multipliers = np.linalg.eigvals(self.monodromy(sol))
+        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        dense = sol.sol(np.linspace(0.0, 1.0, 401)) * self.scale[:, None]
+        whirl = float(np.hypot(dense[0], dense[1]).max())
+        period, mu = (float(v) for v in sol.p)
+        return CycleRow(mu, amplitude, period, whirl, sol.y[:, 0] * self.scale, multipliers)
 
     def _local(self, mu: float) -> np.ndarray:
         p = self.params.copy()
@@ -159,39 +200,53 @@ class _Problem:
         return dfdz, dfdp
 
     def bc(self, start: np.ndarray, end: np.ndarray, unknowns: np.ndarray) -> np.ndarray:
-        offset = start - self.centre
-        return np.concatenate(
-            [end - start, [self.vector.imag @ offset, self.vector.real @ offset - self.amplitude]]
-        )
-
-    def guess(self, amplitude: float, nodes: int = 41) -> tuple[np.ndarray, np.ndarray]:
-        tau = np.linspace(0.0, 1.0, nodes)
-        wave = np.real(self.vector[:, None] * np.exp(2j * math.pi * tau)[None, :])
-        return tau, self.centre[:, None] + amplitude * wave
+        assert self.condition is not None
+        return np.concatenate([end - start - self.winding, self.condition(start, unknowns)])
 
     def monodromy(self, sol: Any) -> np.ndarray:
-        """The monodromy matrix (unscaled state) by 4th-order Magnus steps on the mesh."""
-        period, mu = sol.p
-        p = self._local(mu)
-        n = len(self.scale)
-        total = np.eye(n)
+        """The monodromy matrix of the scaled state (the same multipliers): one
+        sixth-order Magnus step per mesh interval, along the compiled DOP853 flow from the
+        cycle's start (rtol 1e-12, sampled at the Gauss points), which is more accurate
+        than the collocation's interpolant (module docstring)."""
         from scipy.linalg import expm
 
-        nodes = np.linspace(sol.x[:-1], sol.x[1:], _MAGNUS_SPLIT + 1).T[:, :-1].ravel()
-        nodes = np.append(nodes, sol.x[-1])
-        offset = 0.5 / math.sqrt(3.0)
-        for left, right in zip(nodes[:-1], nodes[1:], strict=True):
-            h = right - left
-            middle = 0.5 * (left + right)
-            first = self._matrix(sol, middle - offset * h, p) * period
-            second = self._matrix(sol, middle + offset * h, p) * period
-            exponent = 0.5 * h * (first + second)
-            exponent += math.sqrt(3.0) / 12.0 * h * h * (second @ first - first @ second)
+        from ._simulate import simulate
+
+        period, mu = (float(v) for v in sol.p)
+        p = self._local(mu)
+        widths = np.diff(sol.x)
+        taus = (sol.x[:-1, None] + widths[:, None] * np.array(_GAUSS)[None, :]).ravel()
+        run = simulate(
+            self.case.with_overrides({self.key: mu}),
+            period,
+            initial=sol.y[:, 0] * self.scale,
+            t_eval=period * taus,
+            profile=SpeedProfile.constant(self.case.with_overrides({self.key: mu}).operation.speed),
+            options=IntegratorOptions(rtol=1e-12),
+        )
+        if not run.status.success or len(run.states) != len(taus):
+            raise FloatingPointError(f"the flow along the cycle failed: {run.message}")
+        total = np.eye(len(self.scale))
+        for k, h in enumerate(widths):
+            a1, a2, a3 = (self._matrix(run.states[3 * k + j], p) * (period * h) for j in range(3))
+            first = a2
+            second = math.sqrt(15.0) / 3.0 * (a3 - a1)
+            third = 10.0 / 3.0 * (a3 - 2.0 * a2 + a1)
+            c1 = first @ second - second @ first
+            inner = 2.0 * third + c1
+            c2 = -(first @ inner - inner @ first) / 60.0
+            left_term = -20.0 * first - third + c1
+            right_term = second + c2
+            exponent = first + third / 12.0
+            exponent += (left_term @ right_term - right_term @ left_term) / 240.0
             total = expm(exponent) @ total
         return total
 
-    def _matrix(self, sol: Any, tau: float, p: np.ndarray) -> np.ndarray:
-        return self.model.state_matrix(sol.sol(tau) * self.scale, p)
+    def _matrix(self, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """∂F/∂y at the state y, in the scaled state (balanced entries: the exponentials
+        need fewer squarings)."""
+        matrix = self.model.state_matrix(y, p)
+        return matrix * self.scale[None, :] / self.scale[:, None]
 
 
 def _label(multipliers: np.ndarray) -> str:
@@ -218,6 +273,80 @@ def _crossing(before: np.ndarray, after: np.ndarray) -> str | None:
     return "period-doubling" if nearest.real < 0 else "fold"
 
 
+class _HopfStart:
+    """The critical eigenvector of a Hopf point, scaled: z ≈ z_H + ε Re(v e^{2πiτ})."""
+
+    def __init__(self, problem: CycleProblem, hopf: Bifurcation) -> None:
+        size = len(problem.scale) // 2
+        self.centre = np.concatenate([hopf.state, np.zeros(size)]) / problem.scale
+        matrix = problem.model.equilibrium_state_matrix(hopf.state, problem.params)
+        values, vectors = np.linalg.eig(matrix)
+        k = int(np.argmin(np.abs(values - 1j * hopf.frequency)))
+        self.frequency = float(abs(values[k].imag))
+        vector = vectors[:, k] if values[k].imag > 0 else np.conj(vectors[:, k])
+        vector = vector / problem.scale
+        # turn v so that its real and imaginary parts are orthogonal, then |Re v| = 1
+        turn = 0.5 * math.atan2(
+            -2 * vector.real @ vector.imag, vector.real @ vector.real - vector.imag @ vector.imag
+        )
+        vector = vector * np.exp(1j * turn)
+        self.vector = vector / np.linalg.norm(vector.real)
+        self.amplitude = 0.0
+
+    def condition(self, start: np.ndarray, unknowns: np.ndarray) -> np.ndarray:
+        offset = start - self.centre
+        return np.array([self.vector.imag @ offset, self.vector.real @ offset - self.amplitude])
+
+    def guess(self, amplitude: float, nodes: int = 41) -> tuple[np.ndarray, np.ndarray]:
+        tau = np.linspace(0.0, 1.0, nodes)
+        wave = np.real(self.vector[:, None] * np.exp(2j * math.pi * tau)[None, :])
+        return tau, self.centre[:, None] + amplitude * wave
+
+
+def assemble_branch(
+    case: Case,
+    parameter: str,
+    hopf: Bifurcation | None,
+    rows: list[CycleRow],
+    status: RESULTS,
+    message: str,
+) -> CycleBranch:
+    """The :class:`CycleBranch` of ``rows``, with its folds (μ turning) and multiplier
+    crossings; ``search_failed`` without rows."""
+    size = case.layout.size
+    if not rows:
+        none, empty = np.empty(0), np.empty((0, 2 * size))
+        reason = message or "no cycle converged"
+        empty_rows = (none, none, none, none, empty, empty.astype(complex))
+        return CycleBranch(
+            case, parameter, hopf, *empty_rows, (), (), (), RESULTS.search_failed, reason
+        )
+    values = np.array([r.parameter for r in rows])
+    turns = np.flatnonzero(np.diff(np.sign(np.diff(values))) != 0) + 1
+    multipliers = np.array([r.multipliers for r in rows])
+    crossings = []
+    for k in range(1, len(rows)):
+        kind = _crossing(multipliers[k - 1], multipliers[k])
+        if kind is not None:
+            crossings.append((float(0.5 * (values[k - 1] + values[k])), kind))
+    return CycleBranch(
+        case,
+        parameter,
+        hopf,
+        values,
+        np.array([r.amplitude for r in rows]),
+        np.array([r.period for r in rows]),
+        np.array([r.max_whirl for r in rows]),
+        np.array([r.state for r in rows]),
+        multipliers,
+        tuple(_label(m) for m in multipliers),
+        tuple(float(values[k]) for k in turns),
+        tuple(crossings),
+        status,
+        message,
+    )
+
+
 def hopf_cycle_branch(
     case: Case,
     parameter: str,
@@ -232,81 +361,24 @@ def hopf_cycle_branch(
     ``parameter``), continued in the scaled amplitude ε from ``first`` by the factor
     ``growth`` per cycle, up to ``points`` cycles or ε = ``largest`` (see the module
     docstring).  The status is ``partial`` where the collocation fails before."""
-    from scipy.integrate import solve_bvp
-
-    problem = _Problem(case, parameter, hopf)
-    mesh, guess = problem.guess(first)
-    unknowns = np.array([2 * math.pi / problem.frequency, hopf.parameter])
-    rows: list[tuple[float, float, float, float, np.ndarray, np.ndarray]] = []
+    problem = CycleProblem(case, parameter, hopf.parameter)
+    start = _HopfStart(problem, hopf)
+    problem.condition = start.condition
+    mesh, guess = start.guess(first)
+    unknowns = np.array([2 * math.pi / start.frequency, hopf.parameter])
+    rows: list[CycleRow] = []
     amplitude, status, message = first, RESULTS.successful, ""
-    size = case.layout.size
     while len(rows) < points and amplitude <= largest:
-        problem.amplitude = amplitude
-        sol = solve_bvp(
-            problem.fun,
-            problem.bc,
-            mesh,
-            guess,
-            p=unknowns,
-            fun_jac=problem.jacobians,
-            tol=_TOLERANCE,
-            max_nodes=_MAX_NODES,
-        )
+        start.amplitude = amplitude
+        sol = problem.solve(mesh, guess, unknowns)
         if not sol.success:
             status = RESULTS.partial
             message = f"collocation failed at amplitude {amplitude:.3g}: {sol.message}"
             break
-        monodromy = problem.monodromy(sol)
-        multipliers = np.linalg.eigvals(monodromy)
-        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-        dense = sol.sol(np.linspace(0.0, 1.0, 401)) * problem.scale[:, None]
-        whirl = float(np.hypot(dense[0], dense[1]).max())
-        period, mu = (float(v) for v in sol.p)
-        rows.append((mu, amplitude, period, whirl, sol.y[:, 0] * problem.scale, multipliers))
+        rows.append(problem.measure(sol, amplitude))
         mesh, guess, unknowns = sol.x, sol.y, sol.p
         amplitude *= growth
-    if not rows:
-        none, empty = np.empty(0), np.empty((0, 2 * size))
-        reason = message or "no cycle converged"
-        return CycleBranch(
-            case,
-            parameter,
-            hopf,
-            none,
-            none,
-            none,
-            none,
-            empty,
-            empty.astype(complex),
-            (),
-            (),
-            (),
-            RESULTS.search_failed,
-            reason,
-        )
-    values = np.array([r[0] for r in rows])
-    turns = np.flatnonzero(np.diff(np.sign(np.diff(values))) != 0) + 1
-    folds = tuple(float(values[k]) for k in turns)
-    multipliers = np.array([r[5] for r in rows])
-    crossings = []
-    for k in range(1, len(rows)):
-        kind = _crossing(multipliers[k - 1], multipliers[k])
-        if kind is not None:
-            crossings.append((float(0.5 * (values[k - 1] + values[k])), kind))
     summary = f"{len(rows)} cycles from the Hopf point at {hopf.parameter:.6g}"
-    return CycleBranch(
-        case,
-        parameter,
-        hopf,
-        values,
-        np.array([r[1] for r in rows]),
-        np.array([r[2] for r in rows]),
-        np.array([r[3] for r in rows]),
-        np.array([r[4] for r in rows]),
-        multipliers,
-        tuple(_label(m) for m in multipliers),
-        folds,
-        tuple(crossings),
-        status,
-        summary + (f"; {message}" if message else ""),
+    return assemble_branch(
+        case, parameter, hopf, rows, status, summary + (f"; {message}" if message else "")
     )
