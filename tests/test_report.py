@@ -139,6 +139,7 @@ def test_report_renders_offline_in_headless_chromium(tmp_path) -> None:
         for name in (
             "fig-response",
             "fig-bifurcation",
+            "fig-campbell",
             "fig-transient",
             "fig-orbit",
             "fig-balls",

@@ -14,6 +14,7 @@ import typer
 
 from .. import __version__
 from ._basins import basins
+from ._campbell import campbell_command
 from ._check import check
 from ._compile import compile_command
 from ._continue import continue_command
@@ -61,6 +62,7 @@ app.command("continue")(continue_command)
 app.command("sweep")(sweep)
 app.command("basins")(basins)
 app.command("cycles")(cycles)
+app.command("campbell")(campbell_command)
 app.command("report")(report)
 app.command("demo")(demo)
 app.command("compile")(compile_command)

@@ -19,12 +19,13 @@ if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.projections.polar import PolarAxes
 
-    from ..analysis import BranchSet, Equilibrium
+    from ..analysis import BranchSet, CampbellDiagram, Equilibrium
     from ..transient import Trajectory
 
 __all__ = [
     "plot_ball_positions",
     "plot_bifurcation",
+    "plot_campbell",
     "plot_orbit",
     "plot_response",
     "plot_run_up",
@@ -261,4 +262,38 @@ def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Fig
     if len(planes) > 1:
         ax.legend(loc="lower right", fontsize=7)
     ax.set_title(f"Ball positions on the track [deg] ({equilibrium.stability.label})", fontsize=9)
+    return fig
+
+
+def plot_campbell(
+    diagram: CampbellDiagram, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s"
+) -> Figure:
+    """Natural frequencies (fixed frame) against speed: forward whirl ▲, backward ▼, axial
+    ■, ball modes grey; the 1X line and the critical speeds.  Speeds and frequencies are
+    divided by ``scale`` and labelled in ``unit``."""
+    fig, ax = _axes(ax)
+    speeds = diagram.speeds / scale
+    grid = np.broadcast_to(speeds[:, None], diagram.frequency.shape)
+    ball = diagram.kind == 3  # KINDS.index("ball")
+    for marker, sign, label in (("s", 0, "axial"), ("^", 1, "forward"), ("v", -1, "backward")):
+        rotor = (diagram.whirl == sign) & ~ball
+        if rotor.any():  # axial first and hollow: it often shares √(k/m) with the others
+            style = {"mfc": "none", "ms": 6} if sign == 0 else {"ms": 3}
+            ax.plot(
+                grid[rotor], diagram.frequency[rotor] / scale, marker, ls="", label=label, **style
+            )
+    if ball.any():
+        ax.plot(grid[ball], diagram.frequency[ball] / scale, ".", color="0.6", ms=2, label="balls")
+    ax.plot(speeds, speeds, "k--", lw=0.8, label="1X")
+    for value, kind in diagram.critical_speeds:
+        ax.axvline(value / scale, color=_UNSTABLE, lw=0.6)
+        ax.annotate(f"{kind} {value / scale:.4g}", (value / scale, 0), fontsize=7, rotation=90)
+    rotor_values = diagram.frequency[~ball & np.isfinite(diagram.frequency)]
+    top = max(float(rotor_values.max(initial=0.0)) / scale, float(speeds.max(initial=0.0)))
+    ax.set_ylim(0.0, 1.1 * top)
+    ax.set_xlabel(f"rotor speed [{unit}]")
+    ax.set_ylabel(f"natural frequency, fixed frame [{unit}]")
+    state = "rotor alone" if diagram.state == "rotor" else "balanced state"
+    ax.set_title(f"Campbell diagram, {state}")
+    ax.legend(fontsize=7)
     return fig

@@ -21,7 +21,15 @@ import sympy as sp
 from matplotlib.figure import Figure
 
 from .. import __version__
-from ..analysis import Equilibrium, EquilibriumSet, continuation, find_equilibria, response_curve
+from ..analysis import (
+    CampbellDiagram,
+    Equilibrium,
+    EquilibriumSet,
+    campbell,
+    continuation,
+    find_equilibria,
+    response_curve,
+)
 from ..case import Case, Layout, flatten, parameter
 from ..model import appendix_13, symbols_for
 from ..plot import (
@@ -41,6 +49,7 @@ REPORT_STEPS = (
     "equilibria",
     "response curve",
     "continuation",
+    "Campbell diagram",
     "run-up transient",
     "3D view",
     "writing",
@@ -176,6 +185,22 @@ def equilibria_table(found: EquilibriumSet) -> str:
     )
 
 
+def _critical_words(diagrams: list[CampbellDiagram]) -> str:
+    words = []
+    for d in diagrams:
+        state = "rotor alone" if d.state == "rotor" else "balanced state"
+        found = ", ".join(f"{kind} {speed:.5g} rad/s" for speed, kind in d.critical_speeds)
+        words.append(f"{state}: {found or 'none in this range'}")
+    return "; ".join(words)
+
+
+def _campbell_figure(diagrams: list[CampbellDiagram]) -> Figure:
+    figure = Figure(figsize=(12.8, 4.2), layout="constrained")
+    for k, diagram in enumerate(diagrams):
+        diagram.plot(figure.add_subplot(1, len(diagrams), k + 1))
+    return figure
+
+
 def build_report(
     case: Case, path: str | Path, *, progress: Callable[[str], None] | None = None
 ) -> Path:
@@ -203,6 +228,10 @@ def build_report(
 
     step("continuation")
     branches = continuation(case, "operation.speed", 0.3 * omega_c, 5.0 * omega_c)
+
+    step("Campbell diagram")
+    speeds = np.linspace(0.3 * omega_c, 5.0 * omega_c, 40)
+    diagrams = [campbell(case, speeds, state) for state in ("rotor", "balanced")]
 
     step("run-up transient")
     # a motor drives its own run-up (from drive.start_speed); otherwise a 10 s ramp
@@ -253,6 +282,10 @@ def build_report(
     }</div>
 <h2>Bifurcation diagram</h2><p>{html.escape(branches.message)}</p><ul>{bifurcations}</ul>
 <div class="figure" id="fig-bifurcation">{_svg(plot_bifurcation(branches))}</div>
+<h2>Campbell diagram</h2><p>Natural frequencies in the fixed frame against speed, for the
+rotor alone and about the balanced state; critical speeds where a forward mode meets 1X: {
+        html.escape(_critical_words(diagrams))
+    }.</p><div class="figure" id="fig-campbell">{_svg(_campbell_figure(diagrams))}</div>
 <h2>Run-up transient</h2><p>{html.escape(run.describe_drive())}{
         "" if run.driven else ", then constant"
     };

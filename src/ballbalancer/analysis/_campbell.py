@@ -1,0 +1,285 @@
+r"""The Campbell diagram: natural frequencies and damping ratios of the linearised system, in
+the fixed frame, against speed — for the rotor alone and at the balanced state.
+
+The model lives in the frame that spins at Ω. An eigenpair (λ, v) of its state matrix at an
+equilibrium moves the rotor centre as w = x + i y = a₊ e^{λt} + a₋ e^{λ̄t}, with a₊ = (v_x +
+i v_y)/2 and a₋ = (v̄_x + i v̄_y)/2; seen from the fixed frame, W = e^{iΩt} w has the two
+frequencies Im λ + Ω (amplitude |a₊|) and Ω − Im λ (|a₋|). The mode's fixed-frame frequency
+f is the signed frequency of the larger component: f > 0 is forward whirl, f < 0 backward;
+its natural frequency is |f| and its damping ratio ζ = −Re λ / √(Re² λ + f²) (|f| is the
+damped natural frequency). The tilts (γ₁, γ₂) are read the same way, as γ₁ + iγ₂, weighed by
+the rotor's radius of gyration √(J_T/m); the axial mode z has f = |Im λ| in both frames. A
+mode is ``cylindrical``, ``conical`` or ``axial`` by where its rotor amplitude lies, and
+``ball`` when most of its (scaled) eigenvector is in the ball angles. A (near-)double
+eigenvalue (an isotropic rotor has them in the spinning frame, exactly for J_p = 2 J_T) is
+split into its pure forward and backward whirls before it is read. The rotor alone is the
+rotor block of the state matrix of the case with negligible balls (m_b = 1e-9 kg), about the
+spin axis (a linear rotor's matrix does not depend on its deflection).
+
+For the rotor alone on isotropic centroid supports these are the classical results (Genta,
+*Dynamics of Rotating Systems*, Springer 2005, §4.4): the cylindrical modes stay at √(k/m)
+forward and backward, the conical ones split with speed, f = (±J_p Ω + √(J_p² Ω² + 4 J_T
+k_T)) / (2 J_T), and a forward mode meets the 1X line f = Ω at a critical speed — √(k/m),
+and √(k_T/(J_T − J_p)) for the conical one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._results import ReadOnlyArrays
+from .._status import RESULTS
+from ..case import Case
+from ..compiled import compile_model
+from ._equilibria import find_equilibria
+from ._scales import scales_of
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["KINDS", "STATES", "CampbellDiagram", "campbell"]
+
+#: The linearisations a diagram can be taken about.
+STATES = ("rotor", "balanced")
+#: What a mode moves most.
+KINDS = ("cylindrical", "conical", "axial", "ball")
+_NEGLIGIBLE_BALL = 1e-9  # kg: the rotor alone
+_BALL_SHARE = 0.5  # a mode with more of its scaled eigenvector in the balls is a ball mode
+_DOUBLE = 1e-3  # eigenvalues this close (relative) are one double eigenvalue: circularised
+
+
+@dataclass(frozen=True, eq=False)
+class CampbellDiagram(ReadOnlyArrays):
+    """Natural frequencies against speed about one state (``"rotor"`` alone, or the
+    ``"balanced"`` state), per speed (rows) and mode (columns, by frequency): ``frequency``
+    |f| (rad/s, fixed frame), ``whirl`` +1 forward / −1 backward / 0 axial, ``damping`` ζ,
+    ``kind``
+    (indices into :data:`KINDS`) and ``ball_share``; NaN where no state was found.
+    ``critical_speeds``: (Ω, kind) where a forward rotor mode meets 1X."""
+
+    case: Case
+    state: str
+    speeds: np.ndarray
+    frequency: np.ndarray
+    whirl: np.ndarray
+    damping: np.ndarray
+    kind: np.ndarray
+    ball_share: np.ndarray
+    critical_speeds: tuple[tuple[float, str], ...]
+    status: RESULTS
+    message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``ballbalancer campbell`` (SI: rad/s)."""
+        modes = []
+        for j in range(self.frequency.shape[1]):
+            modes.append(
+                {
+                    "frequency": [_finite(v) for v in self.frequency[:, j]],
+                    "whirl": [_direction(v) for v in self.whirl[:, j]],
+                    "damping_ratio": [_finite(v) for v in self.damping[:, j]],
+                    "kind": [_kind(v) for v in self.kind[:, j]],
+                    "ball_share": [_finite(v) for v in self.ball_share[:, j]],
+                }
+            )
+        return {
+            "state": self.state,
+            "speeds": [float(v) for v in self.speeds],
+            "modes": modes,
+            "critical_speeds": [{"speed": s, "kind": k} for s, k in self.critical_speeds],
+            "status": self.status.name,
+            "message": self.message,
+        }
+
+    def to_xarray(self) -> xr.Dataset:
+        import xarray as xr
+
+        dims = ("operation_speed", "mode")
+        coords = {
+            "operation_speed": ("operation_speed", self.speeds, {"units": "rad/s"}),
+            "mode": ("mode", np.arange(self.frequency.shape[1])),
+        }
+        return xr.Dataset(
+            {
+                "frequency": (dims, self.frequency, {"units": "rad/s", "frame": "fixed"}),
+                "whirl": (dims, self.whirl, {"description": "+1 forward, -1 backward"}),
+                "damping_ratio": (dims, self.damping, {"units": "1"}),
+                "kind": (dims, self.kind, {"description": ", ".join(KINDS)}),
+                "ball_share": (dims, self.ball_share, {"units": "1"}),
+            },
+            coords=coords,
+            attrs={"state": self.state, "status": self.status.name, "message": self.message},
+        )
+
+    def plot(self, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s") -> Figure:
+        """:func:`ballbalancer.plot.plot_campbell` of this diagram."""
+        from ..plot import plot_campbell
+
+        return plot_campbell(self, ax, scale, unit)
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def _direction(value: float) -> str | None:
+    if not math.isfinite(value) or value == 0:
+        return None
+    return "forward" if value > 0 else "backward"
+
+
+def _kind(value: float) -> str | None:
+    return KINDS[int(value)] if math.isfinite(value) else None
+
+
+def _state_matrix(case: Case, state: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """The state matrix of the rotor alone (its rotor block, about the spin axis) or about
+    the balanced state (stable first, then least whirl), and the coordinates kept; None
+    without a balanced state."""
+    model = compile_model(case.layout)
+    if state == "rotor":
+        light = case.with_overrides(
+            {f"balancer[{j + 1}].ball_mass": _NEGLIGIBLE_BALL for j in range(len(case.planes))}
+        )
+        # the linear rotor's matrix does not depend on its deflection: about its axis
+        q = np.zeros(case.layout.size)
+        matrix = model.equilibrium_state_matrix(q, light.parameter_vector())
+        size = case.layout.size
+        keep = np.r_[0:5, size : size + 5]
+        return matrix[np.ix_(keep, keep)], keep
+    stable = [e for e in find_equilibria(case).equilibria if e.balanced]
+    if not stable:
+        return None
+    best = min(stable, key=lambda e: (e.stability.label != "stable", e.whirl_radius))
+    matrix = model.equilibrium_state_matrix(best.coordinates, case.parameter_vector())
+    return matrix, np.arange(2 * case.layout.size)
+
+
+def _whirl_pairs(case: Case, positions: dict[int, complex]) -> tuple[np.ndarray, np.ndarray]:
+    """The centre (x, y) and the tilts (γ₁, γ₂) × √(J_T/m) of one eigenvector."""
+    gyration = math.sqrt(case.rotor.inertia_transverse / case.rotor.mass)
+    centre = np.array([positions.get(0, 0), positions.get(1, 0)], dtype=complex)
+    tilt = gyration * np.array([positions.get(3, 0), positions.get(4, 0)], dtype=complex)
+    return centre, tilt
+
+
+def _circular(case: Case, keep: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Two eigenvectors of one (near-)double eigenvalue turned into the pure forward and
+    the pure backward whirl of their plane (a₋ = 0 ⇔ p_x − i p_y = 0, a₊ = 0 ⇔
+    p_x + i p_y = 0, on the pair p that moves most): an isotropic rotor in the spinning
+    frame has such pairs (exactly so for J_p = 2 J_T), and eig returns any mix of them."""
+    half = len(keep) // 2
+    rows = [
+        _whirl_pairs(case, {int(i): v[a] for a, i in enumerate(keep[:half])}) for v in vectors.T
+    ]
+    centre = np.array([r[0] for r in rows]).T  # (2, 2): components × vectors
+    tilt = np.array([r[1] for r in rows]).T
+    pair = centre if np.abs(centre).sum() >= np.abs(tilt).sum() else tilt
+    out = []
+    for sign in (-1j, 1j):  # pure forward (a₋ = 0), then pure backward (a₊ = 0)
+        row = pair[0] + sign * pair[1]
+        combination = np.array([row[1], -row[0]])
+        if not np.any(combination):
+            combination = np.array([1.0, 0.0])
+        out.append(vectors @ combination)
+    return np.array(out).T
+
+
+def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np.ndarray:
+    """Rows (|f|, whirl, ζ, kind, ball share) of every mode with Im λ ≥ 0; whirl +1
+    forward, −1 backward, 0 axial."""
+    scales = scales_of(case)
+    weights = np.concatenate([scales.variable, scales.variable])[keep]
+    half = len(keep) // 2
+    values, vectors = np.linalg.eig(matrix)
+    chosen = np.flatnonzero(values.imag >= -1e-12 * np.abs(values).max())
+    values, vectors = values[chosen], vectors[:, chosen]
+    used = np.zeros(len(values), dtype=bool)
+    for a in range(len(values)):
+        near = np.flatnonzero(np.abs(values - values[a]) <= _DOUBLE * abs(values[a]))
+        if len(near) == 2 and not used[near].any() and values[a].imag > 0:
+            vectors[:, near] = _circular(case, keep, vectors[:, near])
+            used[near] = True
+    rows = []
+    for lam, v in zip(values, vectors.T, strict=True):
+        centre, tilt = _whirl_pairs(case, {int(i): v[a] for a, i in enumerate(keep[:half])})
+        axial = abs(v[2]) if 2 in keep[:half] else 0.0
+        (cf, cb), (tf, tb) = (
+            (abs(p[0] + 1j * p[1]) / 2, abs(np.conj(p[0]) + 1j * np.conj(p[1])) / 2)
+            for p in (centre, tilt)
+        )
+        f = lam.imag + omega if max(cf, tf) >= max(cb, tb) else omega - lam.imag
+        kind = "cylindrical" if max(cf, cb) >= max(tf, tb) else "conical"
+        if axial > max(cf, cb, tf, tb):  # along the spin axis: the same in both frames
+            kind, f = "axial", abs(lam.imag)
+        scaled = np.abs(v[:half]) / weights[:half]
+        share = float(np.sum(scaled[5:] ** 2) / max(np.sum(scaled**2), 1e-300))
+        if share > _BALL_SHARE:
+            kind = "ball"
+        zeta = -lam.real / max(math.hypot(lam.real, f), 1e-300)
+        whirl = 0.0 if kind == "axial" else float(np.sign(f))
+        rows.append((abs(f), whirl, zeta, KINDS.index(kind), share))
+    return np.array(rows)
+
+
+def _crossings(speeds: np.ndarray, frequency: np.ndarray, whirl: np.ndarray, kind: np.ndarray):
+    """(Ω, kind) where the lowest forward mode of each rotor kind meets 1X."""
+    found = []
+    for index, name in enumerate(KINDS[:3]):
+        chosen = np.where((kind == index) & (whirl > 0), frequency, np.inf).min(axis=1)
+        gap = chosen - speeds
+        for a in np.flatnonzero(np.isfinite(gap[:-1]) & np.isfinite(gap[1:])):
+            if gap[a] == 0 or gap[a] * gap[a + 1] < 0:
+                share = gap[a] / (gap[a] - gap[a + 1])
+                found.append((float(speeds[a] + share * (speeds[a + 1] - speeds[a])), name))
+    return tuple(sorted(found))
+
+
+def campbell(
+    case: Case, speeds: Sequence[float] | np.ndarray, state: str = "rotor"
+) -> CampbellDiagram:
+    """The Campbell diagram of ``case`` over ``speeds`` (rad/s) about ``state`` (one of
+    :data:`STATES`; see the module docstring)."""
+    if state not in STATES:
+        raise ValueError(f"state {state!r}: must be one of {', '.join(STATES)}")
+    grid = np.asarray(speeds, dtype=float)
+    rows: list[np.ndarray | None] = []
+    for omega in grid:
+        at = case.with_overrides({"operation.speed": float(omega)})
+        linear = _state_matrix(at, state)
+        rows.append(None if linear is None else _modes(at, *linear, float(omega)))
+    width = max((len(r) for r in rows if r is not None), default=0)
+    shape = (len(grid), width)
+    frequency, whirl, damping = (
+        np.full(shape, np.nan),
+        np.full(shape, np.nan),
+        np.full(shape, np.nan),
+    )
+    kind, share = np.full(shape, np.nan), np.full(shape, np.nan)
+    for i, r in enumerate(rows):
+        if r is None or not len(r):
+            continue
+        r = r[np.argsort(r[:, 0])]
+        n = len(r)
+        frequency[i, :n], whirl[i, :n], damping[i, :n] = r[:, 0], r[:, 1], r[:, 2]
+        kind[i, :n], share[i, :n] = r[:, 3], r[:, 4]
+    missing = sum(r is None for r in rows)
+    critical = _crossings(grid, frequency, whirl, kind)
+    status = RESULTS.partial if missing else RESULTS.successful
+    message = (
+        f"{len(grid)} speeds about the {'rotor alone' if state == 'rotor' else 'balanced state'}"
+    )
+    if missing:
+        message += (
+            f"; no {'equilibrium' if state == 'rotor' else 'balanced state'} at {missing} speeds"
+        )
+    return CampbellDiagram(
+        case, state, grid, frequency, whirl, damping, kind, share, critical, status, message
+    )

@@ -1,0 +1,136 @@
+"""``ballbalancer campbell``: natural frequencies against speed, in the fixed frame."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from ..case import CaseError
+from ._common import (
+    SPEED_UNITS,
+    CaseArgument,
+    SetOption,
+    SpeedUnitsOption,
+    check_output_file,
+    fail,
+    first_use,
+    load_case_or_exit,
+    show_speed,
+    speed_units,
+    wide_console,
+)
+from ._values import parse_parameter_value
+
+__all__ = ["campbell_command"]
+
+_STATES = ("rotor", "balanced", "both")
+
+
+def campbell_command(
+    case: CaseArgument,
+    start: Annotated[str, typer.Option("--from", help="Lowest speed (SI or with units).")],
+    stop: Annotated[str, typer.Option("--to", help="Highest speed (SI or with units).")],
+    points: Annotated[int, typer.Option("--points", help="Speeds in the range.")] = 60,
+    state: Annotated[
+        str, typer.Option("--state", help="About the rotor alone, the balanced state, or both.")
+    ] = "both",
+    overrides: SetOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON (SI).")] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Write NetCDF (one group a state).")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Write the diagram (PNG, SVG).")
+    ] = None,
+    units: SpeedUnitsOption = None,
+) -> None:
+    """Campbell diagram: the natural frequencies (fixed frame) and damping ratios of the
+    linearised rotor against speed, forward and backward whirl, cylindrical, conical and
+    ball modes, with the 1X critical speeds."""
+    from ..analysis import campbell
+
+    loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
+    if state not in _STATES:
+        fail(f"--state {state!r}: must be one of {', '.join(_STATES)}")
+    if not 2 <= points <= 10_000:
+        fail(f"--points {points}: must be a whole number from 2 to 10000")
+    check_output_file(out, "--out")
+    check_output_file(plot, "--plot")
+    try:
+        low = parse_parameter_value("operation.speed", start, "--from")
+        high = parse_parameter_value("operation.speed", stop, "--to")
+        if not 0 <= low < high:
+            raise ValueError(f"--from {start} --to {stop}: need 0 <= from < to")
+        speeds = np.linspace(low, high, points)
+        with first_use(loaded, "equilibria"):
+            diagrams = [
+                campbell(loaded, speeds, kind)
+                for kind in (("rotor", "balanced") if state == "both" else (state,))
+            ]
+    except (CaseError, ValueError) as exc:
+        fail(str(exc))
+    if out is not None:
+        import xarray as xr
+
+        joined = xr.concat(
+            [d.to_xarray().expand_dims(state=[d.state]) for d in diagrams],
+            dim="state",
+            join="outer",
+            combine_attrs="drop_conflicts",
+        )
+        try:
+            joined.to_netcdf(out, engine="scipy")
+        except (OSError, ValueError) as exc:
+            fail(f"--out {out}: writing failed ({exc})")
+    if plot is not None:
+        from matplotlib.figure import Figure
+
+        figure = Figure(figsize=(6.4 * len(diagrams), 4.2), layout="constrained")
+        for k, diagram in enumerate(diagrams):
+            diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[shown], shown)
+        figure.savefig(plot)
+    if as_json:
+        data = {"diagrams": [d.to_dict() for d in diagrams], "display_units": shown}
+        typer.echo(json.dumps(data))
+        return
+    console = wide_console()
+    for diagram in diagrams:
+        _print(console, diagram, shown)
+
+
+def _print(console, diagram, shown: str) -> None:
+    """The frequencies at a few speeds, and the critical speeds."""
+    from ..analysis._campbell import KINDS
+
+    title = "rotor alone" if diagram.state == "rotor" else "balanced state"
+    table = Table(
+        title=escape(f"Campbell diagram, {title}: natural frequencies [{shown}], fixed frame")
+    )
+    table.add_column(escape(f"speed [{shown}]"))
+    table.add_column("modes (F forward, B backward, A axial; ζ damping ratio)")
+    rows = np.unique(np.linspace(0, len(diagram.speeds) - 1, 8).round().astype(int))
+    for i in rows:
+        cells = []
+        for f, w, z, k in zip(
+            diagram.frequency[i], diagram.whirl[i], diagram.damping[i], diagram.kind[i], strict=True
+        ):
+            if not np.isfinite(f):
+                continue
+            sense = "A" if w == 0 else ("F" if w > 0 else "B")
+            cells.append(f"{f * SPEED_UNITS[shown]:.4g} {sense} {KINDS[int(k)]} ζ={z:.3g}")
+        table.add_row(show_speed(diagram.speeds[i], shown, 6), "; ".join(cells))
+    console.print(table)
+    for value, kind in diagram.critical_speeds:
+        console.print(
+            f"critical speed ({kind}, forward whirl meets 1X): {show_speed(value, shown, 6)}"
+        )
+    if not diagram.critical_speeds:
+        console.print("no forward rotor mode meets 1X in this range")
+    console.print(f"status: {diagram.status.name} — {diagram.message}", highlight=False)

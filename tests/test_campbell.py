@@ -1,0 +1,104 @@
+"""The Campbell diagram (issue 14): natural frequencies in the fixed frame against speed.
+
+Checked against the closed forms of the rigid rotor on isotropic centroid supports, without
+damping (Genta, Dynamics of Rotating Systems, 2005, §4.4): cylindrical whirl at √(k/m),
+forward and backward, at every speed; conical whirl split by the gyroscopic moment,
+f = (±J_p Ω + √(J_p² Ω² + 4 J_T k_T)) / (2 J_T); forward modes meeting 1X at √(k/m) and
+√(k_T/(J_T − J_p)).  The reference rotor has J_p = 2 J_T, where the spinning frame's conical
+eigenvalue is double: the split into pure whirls is checked there too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ballbalancer import reference_case
+from ballbalancer.analysis import campbell
+from ballbalancer.analysis._campbell import KINDS
+
+#: No damping, and G on the shaft axis: the closed forms hold exactly (an eccentricity of
+#: 0.5 mm couples tilt and translation, moving the conical frequencies by 2e-6)
+UNDAMPED = {"support.damping": 0.0, "support.torsional_damping": 0.0, "rotor.eccentricity": 0.0}
+
+
+def _mode(diagram, row: int, kind: str, whirl: int) -> np.ndarray:
+    chosen = (diagram.kind[row] == KINDS.index(kind)) & (diagram.whirl[row] == whirl)
+    return diagram.frequency[row][chosen]
+
+
+@pytest.mark.parametrize("polar", [0.001, 0.004])  # J_p < J_T, and the disc J_p = 2 J_T
+def test_rotor_alone_matches_the_closed_forms(polar: float) -> None:
+    case = reference_case().with_overrides({**UNDAMPED, "rotor.inertia_polar": polar})
+    speeds = np.linspace(50.0, 1500.0, 30)
+    diagram = campbell(case, speeds)
+    assert diagram.status.name == "successful"
+    m, k = case.rotor.mass, case.support.radial_stiffness
+    transverse, k_t = case.rotor.inertia_transverse, case.support.torsional_stiffness
+    for row, omega in enumerate(speeds):
+        for whirl in (1, -1):
+            np.testing.assert_allclose(
+                _mode(diagram, row, "cylindrical", whirl), math.sqrt(k / m), rtol=1e-6
+            )
+        root = math.sqrt((polar * omega) ** 2 + 4 * transverse * k_t)
+        forward = (polar * omega + root) / (2 * transverse)
+        backward = (-polar * omega + root) / (2 * transverse)
+        np.testing.assert_allclose(_mode(diagram, row, "conical", 1), forward, rtol=1e-8)
+        np.testing.assert_allclose(_mode(diagram, row, "conical", -1), backward, rtol=1e-8)
+    np.testing.assert_allclose(diagram.damping[np.isfinite(diagram.damping)], 0.0, atol=1e-9)
+    critical = dict((kind, speed) for speed, kind in diagram.critical_speeds)
+    assert critical["cylindrical"] == pytest.approx(math.sqrt(k / m), rel=1e-6)
+    if polar < transverse:  # the forward conical mode meets 1X
+        assert critical["conical"] == pytest.approx(math.sqrt(k_t / (transverse - polar)), rel=1e-3)
+    else:
+        assert "conical" not in critical
+
+
+def test_damping_ratios_and_the_balanced_state() -> None:
+    """With the reference's damping the cylindrical ratio is c/(2√(k m)) = 0.1 at every
+    speed; about the balanced state the balls add modes of their own."""
+    case = reference_case()
+    rotor = campbell(case, [150.0, 300.0])
+    expected = case.support.damping / (
+        2 * math.sqrt(case.support.radial_stiffness * case.rotor.mass)
+    )
+    chosen = rotor.kind == KINDS.index("cylindrical")
+    np.testing.assert_allclose(rotor.damping[chosen], expected, rtol=1e-6)
+    balanced = campbell(case, [150.0, 300.0], state="balanced")
+    assert balanced.status.name == "successful"
+    assert np.any(balanced.kind == KINDS.index("ball"))
+    data = balanced.to_dict()
+    assert data["state"] == "balanced" and len(data["modes"]) == balanced.frequency.shape[1]
+    assert set(balanced.to_xarray().data_vars) >= {"frequency", "whirl", "damping_ratio"}
+
+
+def test_cli_campbell_writes_json_netcdf_and_a_plot(tmp_path) -> None:
+    """``campbell --json --out --plot``: both states, SI in the JSON with the display unit,
+    a NetCDF over (state, speed, mode), a PNG; a bad --state is refused with exit 2."""
+    import json
+
+    import xarray as xr
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+
+    runner = CliRunner()
+    out, plot = tmp_path / "campbell.nc", tmp_path / "campbell.png"
+    args = ["campbell", "examples/reference.toml", "--from", "500 rpm", "--to", "3000 rpm"]
+    result = runner.invoke(
+        app, [*args, "--points", "6", "--json", "--out", str(out), "--plot", str(plot)]
+    )
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert [d["state"] for d in data["diagrams"]] == ["rotor", "balanced"]
+    assert data["display_units"] == "rad/s"
+    rotor = data["diagrams"][0]
+    assert rotor["critical_speeds"][0]["kind"] == "cylindrical"
+    assert rotor["critical_speeds"][0]["speed"] == pytest.approx(99.5, rel=1e-3)  # damped √(k/m)
+    stored = xr.open_dataset(out, engine="scipy")
+    assert stored.frequency.dims == ("state", "operation_speed", "mode")
+    assert plot.stat().st_size > 10_000
+    refused = runner.invoke(app, [*args, "--state", "spinning"])
+    assert refused.exit_code == 2 and "--state" in refused.output
