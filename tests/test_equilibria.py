@@ -101,15 +101,25 @@ def test_degenerate_capacity_limit() -> None:
     assert not any(e.degenerate for e in found if e.whirl_radius > 1e-9)
 
 
-def test_continuum_of_balanced_states_for_three_planar_balls() -> None:
-    """θ = 0, n = 3: Σ e^{iβ} fixed leaves a one-parameter family, reported once."""
+@pytest.mark.parametrize("balls", [3, 4])
+def test_continuum_of_balanced_states_for_planar_balls(balls: int) -> None:
+    """θ = 0, n ≥ 3: Σ e^{iβ} fixed leaves an (n − 2)-parameter family, reported once and
+    judged transverse to it: n − 2 zero eigenvalues set aside, every other one with
+    Re λ < 0 above the critical speed, so the family is stable (not marginal, as the
+    full spectrum would say)."""
     found = find_equilibria(
-        reference_case().with_overrides({"balancer.tilt": 0.0, "balancer.balls": 3})
+        reference_case().with_overrides({"balancer.tilt": 0.0, "balancer.balls": balls})
     )
     family = [e for e in found if e.whirl_radius < 1e-12]
     assert len(family) == 1
     assert family[0].degenerate and family[0].family_size > 10
-    assert family[0].stability.label == "marginal"
+    assert family[0].stability.label == "stable" and family[0].balanced
+    assert family[0].stability.family_dimension == balls - 2
+    assert family[0].stability.max_real < -0.1
+    spectrum = family[0].stability.eigenvalues
+    assert np.sum(np.abs(spectrum) <= family[0].stability.tolerance) == balls - 2
+    if balls > 3:
+        return
     # the tilted track breaks the continuum into isolated equilibria
     tilted = find_equilibria(reference_case().with_overrides({"balancer.balls": 3}))
     _check_every_equilibrium(tilted)

@@ -39,7 +39,7 @@ from ._contact import has_contact
 from ._contact_equilibria import contact_states, free_state_gaps
 from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
 from ._scales import Scales, scales_of
-from ._stability import classify
+from ._stability import classify, classify_transverse
 
 __all__ = [
     "balance_stations",
@@ -222,6 +222,10 @@ def _station_whirl(q: np.ndarray, station: float) -> float:
     return math.hypot(x, y)
 
 
+def _zero_modes(e: Equilibrium) -> int:
+    return int(np.sum(np.abs(e.stability.eigenvalues) <= e.stability.tolerance))
+
+
 def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibrium]:
     """Degenerate roots with one rotor state are points of one continuum: keep one."""
     kept: list[Equilibrium] = []
@@ -232,8 +236,11 @@ def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibriu
                     np.abs(eq.coordinates[:5] - other.coordinates[:5]) / scales.variable[:5]
                 )
                 if other.degenerate and same_rotor.max() <= 1e-6:
+                    # shown by its most generic member: the fewest zero eigenvalues (a
+                    # point where balls line up has more than the family's dimension)
+                    shown = eq if _zero_modes(eq) < _zero_modes(other) else other
                     kept[k] = replace(
-                        other,
+                        shown,
                         family_size=other.family_size + 1,
                         basin_starts=other.basin_starts + eq.basin_starts,
                     )
@@ -242,7 +249,13 @@ def _merge_families(found: list[Equilibrium], scales: Scales) -> list[Equilibriu
                 kept.append(eq)
         else:
             kept.append(eq)
-    return kept
+    # a continuum (several roots, one rotor state): judged transverse to the family
+    return [
+        replace(e, stability=classify_transverse(e.stability.eigenvalues))
+        if e.family_size > 1
+        else e
+        for e in kept
+    ]
 
 
 _ORDER = {"stable": 0, "marginal": 1, "unstable": 2}

@@ -153,6 +153,7 @@ class Equilibrium(ReadOnlyArrays):
             "stability": self.stability.label,
             "max_real_eigenvalue": self.stability.max_real,
             "n_unstable": self.stability.n_unstable,
+            "family_dimension": self.stability.family_dimension,
             "eigenvalues": [[float(v.real), float(v.imag)] for v in self.stability.eigenvalues],
             "whirl_radius": self.whirl_radius,
             "tilt": self.tilt,

@@ -9,7 +9,7 @@ import numpy as np
 
 from .._results import ReadOnlyArrays
 
-__all__ = ["MARGINAL_TOLERANCE", "Stability", "classify"]
+__all__ = ["MARGINAL_TOLERANCE", "Stability", "classify", "classify_transverse"]
 
 StabilityLabel = Literal["stable", "unstable", "marginal"]
 
@@ -25,6 +25,9 @@ class Stability(ReadOnlyArrays):
 
     ``stable``: every eigenvalue has Re λ < −tol; ``unstable``: some Re λ > tol;
     ``marginal``: none above tol but some within ±tol (tol = MARGINAL_TOLERANCE · max|λ|).
+    For a member of a continuum of equilibria (:func:`classify_transverse`),
+    ``family_dimension`` d > 0 eigenvalues |λ| ≤ tol lie along the family and are set
+    aside: the label, ``max_real`` and ``n_unstable`` are those transverse to it.
     """
 
     label: StabilityLabel
@@ -32,6 +35,7 @@ class Stability(ReadOnlyArrays):
     max_real: float
     n_unstable: int
     tolerance: float
+    family_dimension: int = 0
 
 
 def classify(eigenvalues: np.ndarray, relative_tolerance: float = MARGINAL_TOLERANCE) -> Stability:
@@ -48,3 +52,24 @@ def classify(eigenvalues: np.ndarray, relative_tolerance: float = MARGINAL_TOLER
     else:
         label = "stable"
     return Stability(label, values, float(real.max(initial=-np.inf)), n_unstable, tol)
+
+
+def classify_transverse(eigenvalues: np.ndarray) -> Stability:
+    """The stability of a member of a continuum of equilibria, transverse to it: the
+    eigenvalues with |λ| ≤ tol (one per direction along the family: the linearisation
+    maps a tangent vector (t, 0) to 0) are set aside and the others classified
+    (:class:`Stability`).  A point where the family is stable in every transverse
+    direction is ``stable``: a nearby start settles on a nearby member."""
+    full = classify(eigenvalues)
+    along = np.abs(full.eigenvalues) <= full.tolerance
+    dimension = int(along.sum())
+    if dimension == 0:
+        return full
+    rest = full.eigenvalues[~along]
+    real = rest.real
+    n_unstable = int(np.count_nonzero(real > full.tolerance))
+    label: StabilityLabel = "unstable" if n_unstable else "stable"
+    if not n_unstable and np.any(real >= -full.tolerance):
+        label = "marginal"
+    max_real = float(real.max(initial=-np.inf))
+    return Stability(label, full.eigenvalues, max_real, n_unstable, full.tolerance, dimension)

@@ -22,6 +22,7 @@ from ._cycles import cycles
 from ._derive import derive
 from ._equilibria import equilibria
 from ._report import demo, report
+from ._response import response_command
 from ._simulate import simulate
 from ._sweep import sweep
 
@@ -63,6 +64,7 @@ app.command("sweep")(sweep)
 app.command("basins")(basins)
 app.command("cycles")(cycles)
 app.command("campbell")(campbell_command)
+app.command("response")(response_command)
 app.command("report")(report)
 app.command("demo")(demo)
 app.command("compile")(compile_command)

@@ -25,7 +25,7 @@ from ._common import (
     speed_units,
     wide_console,
 )
-from ._values import parse_parameter_value
+from ._values import parse_speed_grid
 
 __all__ = ["campbell_command"]
 
@@ -64,11 +64,7 @@ def campbell_command(
     check_output_file(out, "--out")
     check_output_file(plot, "--plot")
     try:
-        low = parse_parameter_value("operation.speed", start, "--from")
-        high = parse_parameter_value("operation.speed", stop, "--to")
-        if not 0 <= low < high:
-            raise ValueError(f"--from {start} --to {stop}: need 0 <= from < to")
-        speeds = np.linspace(low, high, points)
+        speeds = parse_speed_grid(start, stop, points)
         with first_use(loaded, "equilibria"):
             diagrams = [
                 campbell(loaded, speeds, kind)

@@ -8,13 +8,22 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .._names import COORDINATE_DIMENSIONS, rate_dimension
 from ..case import CaseError, magnitude_problem, parameter, to_si
 
 if TYPE_CHECKING:
     from ..transient import SpeedProfile
 
-__all__ = ["INITIAL_DIMENSIONS", "parse_initial", "parse_parameter_value", "parse_ramp"]
+__all__ = [
+    "INITIAL_DIMENSIONS",
+    "parse_initial",
+    "parse_parameter_value",
+    "parse_positive",
+    "parse_ramp",
+    "parse_speed_grid",
+]
 
 #: The names ``--initial`` takes (coordinates, ``beta`` one angle per ball, and their rates
 #: with the suffix ``_d``; ``omega``, the starting speed of a motor-driven case) and the
@@ -75,6 +84,25 @@ def parse_parameter_value(key: str, text: str, option: str) -> float:
         entry.check_bounds(value, text)
     except CaseError as exc:
         raise CaseError(None, option, text, f"{key} {exc.allowed}") from None
+    return value
+
+
+def parse_speed_grid(start: str, stop: str, points: int) -> np.ndarray:
+    """``points`` speeds (rad/s) evenly from ``--from`` to ``--to`` (SI or with units);
+    CaseError or ValueError naming the options when a value or the range is bad."""
+    low = parse_parameter_value("operation.speed", start, "--from")
+    high = parse_parameter_value("operation.speed", stop, "--to")
+    if not low < high:
+        raise ValueError(f"--from {start} --to {stop}: need from < to")
+    return np.linspace(low, high, points)
+
+
+def parse_positive(text: str, dimension: str, option: str) -> float:
+    """A positive quantity of ``dimension`` (``"length"``, …) given as ``option``, in SI;
+    CaseError naming the option and the value as typed otherwise."""
+    value = _value(text, dimension, option)
+    if not value > 0:
+        raise CaseError(None, option, text.strip(), "must be > 0")
     return value
 
 

@@ -47,11 +47,14 @@ def _axes(
     return fig, fig.add_subplot(**kw)
 
 
-def plot_response(curve: xr.Dataset, ax: Axes | None = None) -> Figure:
+def plot_response(
+    curve: xr.Dataset, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s"
+) -> Figure:
     """Steady whirl vs speed with the balancer (least-vibrating stable state) and without
-    (the rotor alone, closed form), and the suppression ratio on a second axis."""
+    (the rotor alone, closed form), and the suppression ratio on a second axis; speeds
+    divided by ``scale`` and labelled in ``unit``."""
     fig, ax = _axes(ax)
-    speed = curve["operation_speed"].values
+    speed = curve["operation_speed"].values / scale
     ax.semilogy(
         speed,
         curve.whirl_without_balancer.values * 1e6,
@@ -71,7 +74,7 @@ def plot_response(curve: xr.Dataset, ax: Axes | None = None) -> Figure:
             alpha=0.2,
             label="with friction: the balls rest anywhere in the band",
         )
-    ax.set_xlabel("spin speed ω [rad/s]")
+    ax.set_xlabel(f"spin speed ω [{unit}]")
     ax.set_ylabel("whirl radius of C [µm]")
     ratio = ax.twinx()
     ratio.semilogy(speed, curve.suppression.values, color="#2ca02c", lw=1, alpha=0.8)
