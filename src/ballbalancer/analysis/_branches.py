@@ -217,6 +217,24 @@ class BranchSet:
             "message": self.message,
         }
 
+    def _repr_html_(self) -> str:
+        """The branches and bifurcations as a table (Jupyter)."""
+        from .._html import html_table
+
+        rows: list[tuple[object, ...]] = []
+        for k, b in enumerate(self.branches):
+            values = np.asarray(b.parameter)
+            stable = int(np.sum(np.asarray(b.stability) == "stable"))
+            rows.append((k, len(b), f"{values.min():.6g} … {values.max():.6g}", stable))
+        notes = [
+            f"{x.type} at {self.parameter} = {x.parameter:.8g} (branch {x.branch})"
+            for x in self.bifurcations
+        ]
+        notes.append(f"{self.status.name}: {self.message}")
+        span = f"{self.start:.6g} … {self.stop:.6g}"
+        title = f"{len(self.branches)} branches in {self.parameter} = {span}"
+        return html_table(title, ("branch", "points", self.parameter, "stable points"), rows, notes)
+
     def plot(self, ax: Axes | None = None, quantity: str = "whirl") -> Figure:
         """:func:`ballbalancer.plot.plot_bifurcation` of these branches."""
         from ..plot import plot_bifurcation

@@ -209,6 +209,39 @@ class EquilibriumSet:
     def stable(self) -> tuple[Equilibrium, ...]:
         return tuple(e for e in self.equilibria if e.stability.label == "stable")
 
+    def _repr_html_(self) -> str:
+        """The equilibria as a table (Jupyter)."""
+        from .._html import html_table
+
+        rows = [
+            (
+                k + 1,
+                f"{e.whirl_radius * 1e6:.4g}",
+                f"{e.tilt * 1e3:.4g}",
+                e.stability.label
+                + (
+                    f" (family of {e.stability.family_dimension})"
+                    if e.stability.family_dimension
+                    else ""
+                ),
+                f"{e.stability.max_real:.4g}",
+                "yes" if e.balanced else "no",
+                ", ".join(f"{math.degrees(b) % 360:.2f}" for b in e.beta),
+            )
+            for k, e in enumerate(self.equilibria)
+        ]
+        header = (
+            "#",
+            "whirl [µm]",
+            "tilt [mrad]",
+            "stability",
+            "max Re λ [1/s]",
+            "balanced",
+            "β [deg]",
+        )
+        title = f"{len(self)} equilibria ({len(self.stable)} stable)"
+        return html_table(title, header, rows, [f"{self.status.name}: {self.message}"])
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract of ``ballbalancer equilibria --json``."""
         return {

@@ -51,6 +51,7 @@ from ._sections import (
     Operation,
     Rotor,
     Support,
+    parameter,
     split_key,
 )
 from ._tables import (
@@ -373,6 +374,18 @@ class Case:
         for plane in self.planes:
             total = total + plane.balls * plane.ball_mass
         return total
+
+    def _repr_html_(self) -> str:
+        """The case's parameters with their units (Jupyter)."""
+        from .._html import html_table
+
+        rows = [
+            (key, f"{value:.6g}" if isinstance(value, float) else value, parameter(key).unit)
+            for key, value in flatten(self).items()
+        ]
+        title = f"Case: layout {self.layout.key}, {self.n_balls} balls"
+        notes = [f"critical speed sqrt(k/M) = {self.critical_speed:.6g} rad/s"]
+        return html_table(title, ("parameter", "value", "unit"), rows, notes)
 
     @property
     def critical_speed(self) -> float:

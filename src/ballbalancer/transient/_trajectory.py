@@ -223,6 +223,25 @@ class Trajectory(ReadOnlyArrays):
             f"from ω = {self.omega[0]:.4g} rad/s"
         )
 
+    def _repr_html_(self) -> str:
+        """The run's end and verdict as a table (Jupyter)."""
+        from .._html import html_table
+
+        final = self.final_state if len(self.states) else np.full(2 * (5 + self.n_balls), np.nan)
+        rows = [
+            ("status", self.status.name),
+            ("message", self.message),
+            ("drive", self.describe_drive()),
+            ("reached t", f"{self.t_final:.6g} s"),
+            ("method", self.method),
+            ("steps / evaluations", f"{self.n_steps} / {self.nfev}"),
+            ("final whirl of C", f"{math.hypot(final[0], final[1]) * 1e6:.4g} µm"),
+            ("wall time", f"{self.wall_time:.3g} s"),
+        ]
+        if self.outcome is not None:
+            rows.insert(2, ("outcome", f"{self.outcome.kind}: {self.outcome.message}"))
+        return html_table(f"Run of {len(self.times)} samples", ("", ""), rows)
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON contract of ``ballbalancer simulate --json``."""
         n = self.n_balls
