@@ -30,3 +30,17 @@ def test_run_and_branches_show_their_verdicts() -> None:
     branches = continuation(case, "operation.speed", 90.0, 110.0)
     page = branches._repr_html_()
     assert "hopf at operation.speed = 99.8951" in page and "<table" in page
+
+
+def test_campbell_and_cycle_branches_show_their_tables() -> None:
+    from ballbalancer.analysis import campbell
+    from ballbalancer.transient import hopf_cycle_branch
+
+    case = reference_case()
+    diagram = campbell(case, [50.0, 150.0])
+    page = diagram._repr_html_()
+    assert "Campbell diagram about the rotor" in page and "critical speed (cylindrical)" in page
+    hopf = next(b for b in continuation(case, "operation.speed", 90.0, 110.0).bifurcations)
+    branch = hopf_cycle_branch(case, "operation.speed", hopf, points=2, first=4e-3)
+    page = branch._repr_html_()
+    assert "2 cycles" in page and f"{branch.periods[0]:.8g}" in page

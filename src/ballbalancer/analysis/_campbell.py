@@ -98,6 +98,25 @@ class CampbellDiagram(ReadOnlyArrays):
             "message": self.message,
         }
 
+    def _repr_html_(self) -> str:
+        """The modes at the first and last speed and the critical speeds (Jupyter)."""
+        from .._html import html_table
+
+        rows = []
+        for i in sorted({0, len(self.speeds) - 1}):
+            for f, w, z, k in zip(
+                self.frequency[i], self.whirl[i], self.damping[i], self.kind[i], strict=True
+            ):
+                if math.isfinite(f):
+                    sense = "axial" if w == 0 else ("forward" if w > 0 else "backward")
+                    rows.append((f"{self.speeds[i]:.6g}", f"{f:.6g}", sense, _kind(k), f"{z:.3g}"))
+        notes = [
+            f"critical speed ({kind}): {speed:.6g} rad/s" for speed, kind in self.critical_speeds
+        ]
+        notes.append(f"{self.status.name}: {self.message}")
+        header = ("speed [rad/s]", "frequency [rad/s]", "whirl", "kind", "damping ratio")
+        return html_table(f"Campbell diagram about the {self.state}", header, rows, notes)
+
     def to_xarray(self) -> xr.Dataset:
         import xarray as xr
 

@@ -91,6 +91,28 @@ class CycleBranch(ReadOnlyArrays):
     def __len__(self) -> int:
         return len(self.values)
 
+    def _repr_html_(self) -> str:
+        """The cycles of the branch as a table (Jupyter)."""
+        from .._html import html_table
+
+        rows = []
+        for k in range(len(self)):
+            others = np.delete(self.multipliers[k], np.argmin(np.abs(self.multipliers[k] - 1)))
+            rows.append(
+                (
+                    f"{self.values[k]:.10g}",
+                    f"{self.periods[k]:.8g}",
+                    f"{self.max_whirl[k] * 1e6:.4g}",
+                    self.stability[k],
+                    f"{np.abs(others).max(initial=0.0):.6g}",
+                )
+            )
+        notes = [f"fold of cycles at {self.parameter} = {v:.8g}" for v in self.folds]
+        notes += [f"{kind} at {self.parameter} = {v:.8g}" for v, kind in self.crossings]
+        notes.append(f"{self.status.name}: {self.message}")
+        header = (self.parameter, "period [s]", "max whirl [µm]", "stability", "largest |μ|")
+        return html_table(f"{len(self)} cycles", header, rows, notes)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "parameter": self.parameter,
