@@ -25,7 +25,10 @@ UNDAMPED = {"support.damping": 0.0, "support.torsional_damping": 0.0, "rotor.ecc
 
 
 def _mode(diagram, row: int, kind: str, whirl: int) -> np.ndarray:
+    """The frequency of the one mode of ``kind`` and ``whirl`` at ``row`` (fails unless
+    there is exactly one: an empty selection would pass any comparison)."""
     chosen = (diagram.kind[row] == KINDS.index(kind)) & (diagram.whirl[row] == whirl)
+    assert np.count_nonzero(chosen) == 1, (row, kind, whirl)
     return diagram.frequency[row][chosen]
 
 
@@ -65,6 +68,7 @@ def test_damping_ratios_and_the_balanced_state() -> None:
         2 * math.sqrt(case.support.radial_stiffness * case.rotor.mass)
     )
     chosen = rotor.kind == KINDS.index("cylindrical")
+    assert np.count_nonzero(chosen) == 4  # forward and backward at both speeds
     np.testing.assert_allclose(rotor.damping[chosen], expected, rtol=1e-6)
     balanced = campbell(case, [150.0, 300.0], state="balanced")
     assert balanced.status.name == "successful"

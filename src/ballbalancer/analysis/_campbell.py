@@ -221,13 +221,28 @@ def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np
     chosen = np.flatnonzero(values.imag >= -1e-12 * np.abs(values).max())
     values, vectors = values[chosen], vectors[:, chosen]
     used = np.zeros(len(values), dtype=bool)
+    twin = np.zeros(len(values), dtype=bool)  # the second of a real double eigenvalue
+    scale = max(float(np.abs(values).max(initial=0.0)), 1e-300)
     for a in range(len(values)):
-        near = np.flatnonzero(np.abs(values - values[a]) <= _DOUBLE * abs(values[a]))
-        if len(near) == 2 and not used[near].any() and values[a].imag > 0:
+        near = np.flatnonzero(
+            np.abs(values - values[a]) <= _DOUBLE * max(abs(values[a]), scale * 1e-9)
+        )
+        if len(near) != 2 or used[near].any():
+            continue
+        along_spin = 2 in keep[:half] and np.any(
+            np.abs(vectors[2, near]) > np.abs(vectors[:half, near]).max(axis=0) * (1 - 1e-9)
+        )
+        if along_spin:  # an axial mode at the same frequency: a coincidence, not one whirl pair
+            continue
+        if values[a].imag > 0:
             vectors[:, near] = _circular(case, keep, vectors[:, near])
-            used[near] = True
+        elif abs(values[a].imag) <= 1e-12 * scale:
+            # a whirl at exactly 1X stands still in the spinning frame: its pair ±i·0 is a
+            # real double eigenvalue, two real eigenvectors of one mode — count it once
+            twin[near[1]] = True
+        used[near] = True
     rows = []
-    for lam, v in zip(values, vectors.T, strict=True):
+    for lam, v in zip(values[~twin], vectors.T[~twin], strict=True):
         centre, tilt = _whirl_pairs(case, {int(i): v[a] for a, i in enumerate(keep[:half])})
         axial = abs(v[2]) if 2 in keep[:half] else 0.0
         (cf, cb), (tf, tb) = (

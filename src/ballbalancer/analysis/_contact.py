@@ -83,6 +83,23 @@ class ContactPairs(ReadOnlyArrays):
         half = 0.5 * (q[..., self.second] - q[..., self.first])
         return track * (np.sin(0.5 * self.contact_angle) - np.abs(np.sin(half))) * 2.0
 
+    def gap_gradients(self, size: int) -> np.ndarray:
+        """W, shape (size, pairs): column k is ∂g_k/∂q (+1 at ``second``, −1 at ``first``),
+        so a generalised contact force λ acts on the coordinates as W λ."""
+        columns = np.arange(len(self))
+        gradients = np.zeros((size, len(self)))
+        gradients[self.second, columns] += 1.0
+        gradients[self.first, columns] -= 1.0
+        return gradients
+
+    @property
+    def race_push(self) -> np.ndarray:
+        """How hard each pair presses each of its two balls onto the race per unit
+        generalised force λ: tan(δ/2)/R (1/m; the normal force λ/(R cos(δ/2)) times
+        sin(δ/2))."""
+        half = 0.5 * self.contact_angle
+        return np.tan(half) * np.cos(half) / self.force_scale
+
     def normal_forces(self, generalised: np.ndarray) -> np.ndarray:
         """The normal forces (N) of generalised contact forces λ (N·m)."""
         return np.asarray(generalised) / self.force_scale

@@ -166,13 +166,9 @@ class _Zone:
         self.push = np.zeros((self.n, count))  # a pair's push onto the races per unit λ
         self.start = np.concatenate([q[5:], np.zeros(count)])
         if self.pairs is not None:
-            pairs, columns = self.pairs, np.arange(count)
-            self.gradients[pairs.second - 5, columns] += 1.0
-            self.gradients[pairs.first - 5, columns] -= 1.0
-            half = 0.5 * pairs.contact_angle
-            push = np.tan(half) * np.cos(half) / pairs.force_scale  # tan(δ/2) / R
-            self.push[pairs.second - 5, columns] = push
-            self.push[pairs.first - 5, columns] = push
+            pairs = self.pairs
+            self.gradients = pairs.gap_gradients(5 + self.n)[5:]
+            self.push = np.abs(self.gradients) * pairs.race_push  # both balls of each pair
             forces = () if centre.contact_forces is None else centre.contact_forces
             touching = dict(zip(centre.contacts or (), forces, strict=True))
             for k, (a, b) in enumerate(pairs.balls):

@@ -153,8 +153,8 @@ class _Forces:
             return matrix
         q, u = state[: self.size], state[self.size :]
         mass = self.model.mass_matrix(q, p)
+        resistance, normal = self._loads(state, p)  # (zeros without friction)
         if self.friction is not None:
-            _, normal = self._loads(state, p)
             if len(closed):
                 assert self.chains is not None
                 normal = normal + self.chains.pressure(closed, self.evaluate(t, state)[1])
@@ -164,7 +164,6 @@ class _Forces:
             matrix[self.size :, self.size + 5 :] += np.linalg.solve(mass, rows)
         if len(closed):
             assert self.chains is not None
-            resistance = self._loads(state, p)[0]
             gradients, pushed = self.chains.columns(closed, resistance)
             response = np.linalg.solve(mass, pushed)
             block = np.linalg.solve(gradients.T @ response, gradients.T)
@@ -180,12 +179,8 @@ class _Chains:
 
     def __init__(self, pairs: ContactPairs, contact: ContactSet, size: int) -> None:
         self.pairs, self.contact = pairs, contact
-        count = len(pairs)
-        self.gradients = np.zeros((size, count))
-        self.gradients[pairs.second, np.arange(count)] = 1.0
-        self.gradients[pairs.first, np.arange(count)] -= 1.0
-        half = 0.5 * pairs.contact_angle
-        self.push = np.tan(half) * np.cos(half) / pairs.force_scale  # tan(δ/2) / R
+        self.gradients = pairs.gap_gradients(size)
+        self.push = pairs.race_push
 
     def closed_rows(self) -> np.ndarray:
         return np.flatnonzero(self.contact.closed)
