@@ -1,9 +1,14 @@
 """Benchmark: periodic orbits with their Floquet multipliers, against the usual researcher's
 path, in one run.
 
-Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours:
-:func:`ballbalancer.transient.hopf_cycle_branch` (``solve_bvp`` collocation with the
-compiled Jacobian, Magnus monodromy), warm, per cycle of a 6-cycle branch.  Baseline: sympy
+Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours, warm:
+- one orbit: :func:`ballbalancer.transient.shoot_orbit` (Newton on the shooting residual
+  with the exact Jacobian from the compiled variational equations; the multipliers are the
+  eigenvalues of the converged monodromy matrix), from the baseline's perturbed start;
+- a branch: pseudo-arclength shooting (``continue_cycle``'s), per cycle, from the last
+  two cycles of the collocation branch, 40 cycles;
+- collocation: :func:`ballbalancer.transient.hopf_cycle_branch` per cycle of a 6-cycle branch.
+Baseline: sympy
 ``lambdify`` of the same model, ``numpy.linalg.solve`` for q̈, SciPy ``solve_ivp``
 (DOP853, rtol 1e-9) as the flow, and ``scipy.optimize.root`` (hybr) on the single-shooting
 residual φ_T(y₀) − y₀ with x_c(y₀) fixed, from the collocation orbit of the same speed
@@ -69,32 +74,64 @@ def baseline_orbit(case, y_guess: np.ndarray, period: float):
 
 
 def main() -> None:
+    from ballbalancer.transient import shoot_orbit
+    from ballbalancer.transient._cycle_shooting import shooting_branch
+
     case = reference_case()
     hopf = next(b for b in continuation(case, "operation.speed", 90, 110).bifurcations)
     hopf_cycle_branch(case, "operation.speed", hopf, points=1)  # load the kernels
     start = time.perf_counter()
     branch = hopf_cycle_branch(case, "operation.speed", hopf, points=6, first=4e-3, growth=2.0)
-    per_cycle = (time.perf_counter() - start) / len(branch)
+    per_collocated = (time.perf_counter() - start) / len(branch)
     k = len(branch) - 1
     at = case.with_overrides({"operation.speed": float(branch.values[k])})
     guess = branch.states[k].copy()
     guess[5] += 1e-3
+    shoot_orbit(at, guess, float(branch.periods[k]))  # warm
+    start = time.perf_counter()
+    orbit = shoot_orbit(at, guess, float(branch.periods[k]))
+    t_orbit = time.perf_counter() - start
+    assert orbit is not None
+    before = (branch.states[k - 1], float(branch.periods[k - 1]), float(branch.values[k - 1]))
+    start = time.perf_counter()
+    shot = shooting_branch(
+        at,
+        "operation.speed",
+        branch.states[k],
+        float(branch.periods[k]),
+        to=80.0,
+        points=40,
+        step=1e-2,
+        before=before,
+    )
+    per_shot = (time.perf_counter() - start) / len(shot)
     start = time.perf_counter()
     period, multipliers, nfev = baseline_orbit(at, guess, float(branch.periods[k]))
     t_base = time.perf_counter() - start
-    print(f"ours:     {per_cycle:.3f} s per cycle with its multipliers (warm)")
-    print(f"baseline: {t_base:.3f} s for one orbit ({nfev} shooting flows, then the monodromy)")
-    print(f"ratio:    {t_base / per_cycle:.1f}x")
-    print(f"periods:  ours {branch.periods[k]:.10f} s, baseline {period:.10f} s")
-    second = np.sort(np.abs(multipliers))[-2]
+    print(f"ours, one orbit:    {t_orbit:.3f} s (shooting with its multipliers, warm)")
     print(
-        f"second |multiplier|: ours {np.sort(np.abs(branch.multipliers[k]))[-2]:.6f}, "
-        f"baseline {second:.6f}"
+        f"ours, branch:       {per_shot:.3f} s per cycle ({len(shot)} cycles, {shot.status.name})"
+    )
+    print(f"ours, collocation:  {per_collocated:.3f} s per cycle")
+    print(f"baseline:           {t_base:.3f} s for one orbit ({nfev} flows, then the monodromy)")
+    print(f"ratio (one orbit):  {t_base / t_orbit:.1f}x")
+    print(
+        f"periods:  ours {orbit.period:.12f} s, collocation {branch.periods[k]:.12f} s, "
+        f"baseline {period:.12f} s"
     )
     print(
-        f"goals: one orbit <= 0.05 s ({'met' if per_cycle <= 0.05 else 'NOT met'}); "
-        f"200-point branch <= 5 s ({'met' if 200 * per_cycle <= 5 else 'NOT met'}: "
-        f"{200 * per_cycle:.0f} s)"
+        f"trivial multiplier: ours 1 to {orbit.trivial_multiplier_error:.1e}, baseline 1 to "
+        f"{np.abs(multipliers - 1).min():.1e}"
+    )
+    second = np.sort(np.abs(multipliers))[-2]
+    print(
+        f"second |multiplier|: ours {np.sort(np.abs(orbit.multipliers))[-2]:.8f}, "
+        f"baseline {second:.8f}"
+    )
+    print(
+        f"goals: one orbit <= 0.05 s ({'met' if t_orbit <= 0.05 else 'NOT met'}); "
+        f"200-point branch <= 5 s ({'met' if 200 * per_shot <= 5 else 'NOT met'}: "
+        f"{200 * per_shot:.0f} s)"
     )
 
 

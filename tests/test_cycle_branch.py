@@ -17,8 +17,13 @@ import pytest
 
 from ballbalancer import find_equilibria, reference_case
 from ballbalancer.analysis import continuation
-from ballbalancer.transient import continue_cycle, hopf_cycle_branch, simulate
-from ballbalancer.transient._orbit import section_returns, shoot_orbit
+from ballbalancer.transient import (
+    continue_cycle,
+    hopf_cycle_branch,
+    section_returns,
+    shoot_orbit,
+    simulate,
+)
 
 
 @pytest.fixture(scope="module")
@@ -100,28 +105,65 @@ def test_cli_cycles_follows_the_hopf_branches() -> None:
     assert refused.exit_code == 2 and "go together" in refused.output
 
 
-def test_a_circulating_cycle_is_continued_in_speed() -> None:
+@pytest.fixture(scope="module")
+def circulating():
     """The orbit that every run of the planar rotor at 0.97 ω_c ends on (both balls turning
-    back once per 4.3436655 s, tests/test_cycles.py), found here from a 400 s run and
-    shooting, continued in speed by pseudo-arclength: its first cycle has shooting's
-    period to 1e-9; every cycle is closed by the compiled flow (an independent integrator)
-    to 1e-9 scaled, with one multiplier 1 to 1e-7; the period falls with speed, the cycles
-    stay stable."""
+    back once per 4.3436655 s, tests/test_cycles.py), from a 400 s run and shooting."""
     base = reference_case().with_overrides({"balancer.tilt": 0.0})
     case = base.with_overrides({"operation.speed": 0.97 * base.critical_speed})
     run = simulate(case, 400.0, samples=40001)
     returns = section_returns(run.times[20000:], run.states[20000:])
     orbit = shoot_orbit(case, returns[-1][1], 4.3436655)
     assert orbit is not None and list(orbit.turns) == [-1, -1]
+    return base, case, orbit
+
+
+def test_shooting_closes_the_orbit_with_one_unit_multiplier(circulating) -> None:
+    """Shooting with the variational equations: the flow closes the orbit to 1e-10
+    (scaled), one multiplier is 1 to 1e-10, and the other multipliers agree with a
+    monodromy matrix differenced from the flow alone (an independent integration) to
+    1e-6."""
+    from ballbalancer.transient import OrbitFlow
+
+    _, case, orbit = circulating
+    assert orbit.residual < 1e-10 and orbit.trivial_multiplier_error < 1e-10
+    flow = OrbitFlow(case)
+    width, h = len(orbit.state), 1e-5
+    differenced = np.empty((width, width))
+    for j in range(width):
+        step = np.zeros(width)
+        step[j] = h * flow.scale[j]
+        plus = flow.end(orbit.state + step, orbit.period)
+        minus = flow.end(orbit.state - step, orbit.period)
+        differenced[:, j] = (plus - minus) / (2 * step[j])
+    values = np.linalg.eigvals(differenced)
+    values = values[np.argsort(-np.abs(values))]
+    np.testing.assert_allclose(np.abs(values[:2]), np.abs(orbit.multipliers[:2]), atol=1e-6)
+
+
+def test_a_circulating_cycle_is_continued_in_speed(circulating) -> None:
+    """The circulating orbit continued in speed by pseudo-arclength shooting, landing on
+    0.99 ω_c: every cycle is closed to 1e-10 with one multiplier 1 to 1e-9; the period
+    falls with speed, the cycles stay stable; its second cycle has the period of the
+    collocation continuation's (an independent method, the same first step) to 1e-10."""
+    base, case, orbit = circulating
+    to = 0.99 * base.critical_speed
     found = continue_cycle(
-        case, "operation.speed", orbit.state, orbit.period, to=0.99 * base.critical_speed, points=3
+        case, "operation.speed", orbit.state, orbit.period, to=to, points=40, land=True
     )
-    assert found.status.name == "successful" and len(found) == 3
-    assert found.periods[0] == pytest.approx(orbit.period, rel=1e-9)
+    assert found.status.name == "successful" and len(found) > 3
+    assert found.periods[0] == pytest.approx(orbit.period, rel=1e-10)
+    assert found.values[-1] == pytest.approx(to, rel=1e-12)
     assert np.all(np.diff(found.values) > 0) and np.all(np.diff(found.periods) < 0)
     for k in range(len(found)):
-        at = case.with_overrides({"operation.speed": float(found.values[k])})
-        check = shoot_orbit(at, found.states[k], float(found.periods[k]))
-        assert check is not None and check.residual < 1e-9
-        assert np.abs(found.multipliers[k] - 1.0).min() < 1e-7
+        assert np.abs(found.multipliers[k] - 1.0).min() < 1e-9
         assert found.stability[k] == "stable"
+    collocated = continue_cycle(
+        case, "operation.speed", orbit.state, orbit.period, to=to, points=2, method="collocation"
+    )
+    assert collocated.status.name == "successful" and len(collocated) == 2
+    assert collocated.values[1] == pytest.approx(found.values[1], rel=1e-12)
+    assert collocated.periods[1] == pytest.approx(found.periods[1], rel=1e-10)
+    at = case.with_overrides({"operation.speed": float(collocated.values[1])})
+    check = shoot_orbit(at, collocated.states[1], float(collocated.periods[1]))
+    assert check is not None and check.residual < 1e-10

@@ -41,7 +41,7 @@ def test_every_run_ends_on_the_one_circulating_orbit(found) -> None:
     assert orbit.period == pytest.approx(PERIOD, rel=1e-7)
     assert orbit.stability == "stable"
     trivial = np.min(np.abs(orbit.multipliers - 1.0))
-    assert trivial < 1e-6  # (differenced monodromy: 4e-8 here)
+    assert trivial < 1e-10  # (the variational equations' monodromy: 3e-12 here)
     np.testing.assert_allclose(orbit.ball_drift_rates, -2 * math.pi / orbit.period, rtol=1e-6)
     assert "attracting orbits only" in found.message
 
@@ -68,7 +68,9 @@ def test_the_orbit_is_a_fixed_point_of_a_long_transient(found, planar) -> None:
 def test_cycles_command_json(planar, tmp_path) -> None:
     case = tmp_path / "planar.toml"
     case.write_text(planar.to_toml())
-    result = CliRunner().invoke(app, ["cycles", str(case), "--starts", "2", "--json"])
+    result = CliRunner().invoke(
+        app, ["cycles", str(case), "--starts", "2", "--ways", "transients,nearby", "--json"]
+    )
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     (cycle,) = data["cycles"]
@@ -82,6 +84,7 @@ def test_cycles_command_json(planar, tmp_path) -> None:
         "state",
     }
     assert cycle["period"] == pytest.approx(PERIOD, rel=1e-7)
+    assert cycle["found_by"] == ["transients", "nearby 93.162982 rad/s", "nearby 98.925641 rad/s"]
     assert set(cycle["state"]) >= {"x_c", "gamma2", "beta", "beta_d", "x_c_d"}
     bad = CliRunner().invoke(app, ["cycles", str(case), "--starts", "0"])
     assert bad.exit_code == 2 and "--starts" in bad.stderr

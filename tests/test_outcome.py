@@ -77,8 +77,8 @@ def test_a_run_that_ends_circulating_is_periodic_two_ways() -> None:
     """θ = 0 at 0.97 ω_c (below the supercritical Hopf point of the balanced state, with no
     stable equilibrium): the balls circulate, one turn back per period. The Poincaré returns
     of a probe run and single shooting give the same period to 1e-8; the orbit is stable
-    (the run converged to it), one Floquet multiplier is 1 (to the 1e-7 of the differenced
-    monodromy) and the others are inside the unit circle."""
+    (the run converged to it), one Floquet multiplier is 1 to 1e-10 (the monodromy of the
+    variational equations) and the others are inside the unit circle."""
     from ballbalancer.transient import refine_outcome
 
     planar = reference_case().with_overrides({"balancer.tilt": 0.0})
@@ -93,7 +93,7 @@ def test_a_run_that_ends_circulating_is_periodic_two_ways() -> None:
     assert refined is not None and refined.stability == "stable"
     assert refined.period == pytest.approx(run.outcome.period, rel=1e-8)
     moduli = np.abs(refined.multipliers)
-    assert abs(moduli[0] - 1) < 1e-7 and moduli[1] < 1
+    assert abs(moduli[0] - 1) < 1e-10 and moduli[1] < 1
     assert json.dumps(refined.to_dict())
     rates = refined.ball_drift_rates  # circulating: one turn back per period, each ball
     assert rates is not None

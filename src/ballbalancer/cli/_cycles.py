@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from typing import Annotated
 
 import numpy as np
@@ -11,19 +12,45 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..case import Case, CaseError
-from ._common import CaseArgument, SetOption, fail, first_use, load_case_or_exit, wide_console
+from ._common import (
+    CaseArgument,
+    SetOption,
+    fail,
+    first_use,
+    load_case_or_exit,
+    step_bar,
+    wide_console,
+)
 from ._values import parse_parameter_value
 
 __all__ = ["cycles"]
 
 
+WAYS = ("transients", "hopf", "nearby")
+
+
 def cycles(
     case: CaseArgument,
-    starts: Annotated[int, typer.Option("--starts", help="Runs from random ball positions.")] = 16,
+    starts: Annotated[
+        int, typer.Option("--starts", help="Runs from a lattice of ball positions.")
+    ] = 16,
     limit: Annotated[
         float, typer.Option("--limit", help="Longest run, s, before it counts as not settled.")
     ] = 400.0,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the random starts.")] = 0,
+    ways: Annotated[
+        str,
+        typer.Option(
+            "--ways", help="How to look, comma-separated: transients, hopf, nearby (all three)."
+        ),
+    ] = ",".join(WAYS),
+    window: Annotated[
+        float,
+        typer.Option("--window", help="Hopf points searched in speed × (1 ± this)."),
+    ] = 0.5,
+    nearby: Annotated[
+        str,
+        typer.Option("--nearby", help="Nearby speeds for transients, as shares: -0.03,0.03."),
+    ] = "-0.03,0.03",
     overrides: SetOption = None,
     param: Annotated[
         str | None,
@@ -32,45 +59,69 @@ def cycles(
     start: Annotated[str | None, typer.Option("--from", help="With --param: start value.")] = None,
     stop: Annotated[str | None, typer.Option("--to", help="With --param: end value.")] = None,
     points: Annotated[
-        int, typer.Option("--points", help="With --param: cycles per Hopf branch.")
-    ] = 20,
+        int | None,
+        typer.Option("--points", help="Most cycles per branch (20 with --param, else 60)."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
 ) -> None:
-    """List the periodic orbits (limit cycles) that runs from random ball positions end on:
-    period, Floquet multipliers and stability, whirl, and each ball's drift rate.  With
-    --param/--from/--to: the cycle branches born at every Hopf point of that range, by
-    collocation (stable and unstable cycles, folds, period doubling, torus points)."""
-    from ..transient import find_cycles
+    """List every periodic orbit (limit cycle) at the case's own parameters, stable and
+    unstable: period, Floquet multipliers and stability, whirl, each ball's drift rate,
+    and how it was found — transients from a lattice of ball positions, the cycle branches
+    born at the Hopf points near the speed (continued to it), and the cycles of transients
+    at nearby speeds (continued to it).  With --param/--from/--to: the cycle branches born
+    at every Hopf point of that range (stable and unstable cycles, folds, period doubling,
+    torus points)."""
+    from ..transient import cycles_at
 
     loaded = load_case_or_exit(case, overrides)
-    if param is not None or start is not None or stop is not None:
+    ranged = param is not None or start is not None or stop is not None
+    if points is None:
+        points = 20 if ranged else 60
+    if not 1 <= points <= 1000:
+        fail(f"--points {points}: must be a whole number from 1 to 1000")
+    if ranged:
         if param is None or start is None or stop is None:
             fail("--param, --from and --to go together (the range whose Hopf points to follow)")
-        if not 1 <= points <= 1000:
-            fail(f"--points {points}: must be a whole number from 1 to 1000")
         _hopf_branches(loaded, param, start, stop, points, as_json)
         return
     if not 1 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 1 to 10000")
-    try:
-        with first_use(loaded, "simulate"):
-            found = find_cycles(loaded, starts=starts, limit=limit, seed=seed)
-    except ValueError as exc:
-        fail(str(exc))
+    chosen = _ways(ways)
+    shares = _shares(nearby) if "nearby" in chosen else ()
+    if not (0 < window < 1):
+        fail(f"--window {window!r}: must be a share between 0 and 1")
+    with step_bar("cycles") as bar:
+        task = bar.add_task("starting", total=None)
+        try:
+            with first_use(loaded, "simulate"):
+                found = cycles_at(
+                    loaded,
+                    starts=starts,
+                    limit=limit,
+                    window=window if "hopf" in chosen else 0.0,
+                    nearby=shares,
+                    points=points,
+                    transients="transients" in chosen,
+                    progress=lambda line: bar.update(task, description=line),
+                )
+        except (CaseError, ValueError) as exc:
+            fail(str(exc))
     if as_json:
         typer.echo(json.dumps(found.to_dict(), indent=1))
         return
-    table = Table(title=f"Periodic orbits from {found.starts} random starts")
+    table = Table(title=f"Periodic orbits at {loaded.operation.speed:.8g} rad/s")
     for name in (
         "period [s]",
         "stability",
         "largest |μ|",
         "max whirl [µm]",
         "drift [rad/s]",
+        "found by",
         "runs",
     ):
         table.add_column(escape(name))
-    for orbit, runs in zip(found.cycles, found.runs, strict=True):
+    found_by = found.found_by or (("transients",),) * len(found.cycles)
+    for orbit, runs, how in zip(found.cycles, found.runs, found_by, strict=True):
         assert orbit.multipliers is not None and orbit.ball_drift_rates is not None
         trivial = int(np.argmin(np.abs(orbit.multipliers - 1.0)))  # the flow's direction
         nontrivial = np.abs(np.delete(orbit.multipliers, trivial)).tolist() or [0.0]
@@ -80,11 +131,30 @@ def cycles(
             f"{max(nontrivial):.4g}",
             f"{orbit.max_whirl * 1e6:.4g}",
             ", ".join(f"{v:.4g}" for v in orbit.ball_drift_rates),
+            escape("; ".join(how)),
             str(runs),
         )
     console = wide_console()
     console.print(table)
     console.print(f"status: {found.status.name} — {found.message}", highlight=False)
+
+
+def _ways(text: str) -> tuple[str, ...]:
+    chosen = tuple(w.strip() for w in text.split(",") if w.strip())
+    wrong = [w for w in chosen if w not in WAYS]
+    if wrong or not chosen:
+        fail(f"--ways {text!r}: must be some of {', '.join(WAYS)}, comma-separated")
+    return chosen
+
+
+def _shares(text: str) -> tuple[float, ...]:
+    try:
+        shares = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        shares = (math.nan,)
+    if not all(math.isfinite(v) and -1 < v < 1 and v != 0 for v in shares):
+        fail(f"--nearby {text!r}: must be shares of the speed, each between -1 and 1, not 0")
+    return shares
 
 
 def _hopf_branches(

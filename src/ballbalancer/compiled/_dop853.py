@@ -37,7 +37,23 @@ from ._integration import Integration
 from ._jit import jit
 from ._kernels import drive_torque
 
-__all__ = ["integrate", "speed_at", "spin_angle", "torque_samples"]
+__all__ = [
+    "ERROR_EXPONENT",
+    "MAX_FACTOR",
+    "MIN_FACTOR",
+    "N_STAGES",
+    "SAFETY",
+    "TABLEAU_A",
+    "TABLEAU_B",
+    "TABLEAU_C",
+    "combine_stages",
+    "error_norm",
+    "integrate",
+    "rms",
+    "speed_at",
+    "spin_angle",
+    "torque_samples",
+]
 
 
 def _scipy_tableau() -> ModuleType:
@@ -58,18 +74,18 @@ def _scipy_tableau() -> ModuleType:
 
 
 _dop853 = _scipy_tableau()
-_N_STAGES = _dop853.N_STAGES
-_A = np.ascontiguousarray(_dop853.A)
-_B = np.ascontiguousarray(_dop853.B)
-_C = np.ascontiguousarray(_dop853.C)
+N_STAGES = _dop853.N_STAGES
+TABLEAU_A = np.ascontiguousarray(_dop853.A)
+TABLEAU_B = np.ascontiguousarray(_dop853.B)
+TABLEAU_C = np.ascontiguousarray(_dop853.C)
 _E3 = np.ascontiguousarray(_dop853.E3)
 _E5 = np.ascontiguousarray(_dop853.E5)
 _D = np.ascontiguousarray(_dop853.D)
 _N_EXTENDED = _dop853.N_STAGES_EXTENDED
-_SAFETY = 0.9
-_MIN_FACTOR = 0.2
-_MAX_FACTOR = 10.0
-_ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
 
 
@@ -178,7 +194,7 @@ def _after_contact_event(kernels, t, y, f, local, profile, scratch, drive, conta
 
 
 @jit(internal=True)
-def _combine(stages, weights, h, y, out):
+def combine_stages(stages, weights, h, y, out):
     """out = y + h Σ_j weights[j] stages[j] (rows contiguous).  Zero weights are skipped:
     the tableau is sparse, and an explicit stage s weighs only the stages before it, so
     rows not yet computed are never read."""
@@ -195,7 +211,7 @@ def _combine(stages, weights, h, y, out):
 
 
 @jit(internal=True)
-def _rms(x, scale):
+def rms(x, scale):
     total = 0.0
     for i in range(x.shape[0]):
         total += (x[i] / scale[i]) ** 2
@@ -249,13 +265,13 @@ def _segment_end(profile, t, t_end):
 
 
 @jit(internal=True)
-def _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
+def error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
     """DOP853's combined 5th/3rd-order error estimate of the step just taken."""
     size = y.shape[0]
     for i in range(size):
         err5[i] = 0.0
         err3[i] = 0.0
-    for j in range(_N_STAGES + 1):
+    for j in range(N_STAGES + 1):
         for i in range(size):
             err5[i] += stages[j, i] * _E5[j]
             err3[i] += stages[j, i] * _E3[j]
@@ -330,8 +346,8 @@ def integrate(
     else:  # select_initial_step of SciPy (Hairer et al., Sec. II.4)
         for i in range(size):
             scale[i] = steps.atol[i] + abs(y[i]) * steps.rtol
-        d0 = _rms(y, scale)
-        d1 = _rms(f, scale)
+        d0 = rms(y, scale)
+        d1 = rms(f, scale)
         h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
         h0 = min(h0, abs(segment_end - t))
         for i in range(size):
@@ -340,7 +356,7 @@ def integrate(
         nfev += 1
         for i in range(size):
             err5[i] = f_new[i] - f[i]
-        d2 = _rms(err5, scale) / h0
+        d2 = rms(err5, scale) / h0
         if d1 <= 1e-15 and d2 <= 1e-15:
             h1 = max(1e-6, h0 * 1e-3)
         else:
@@ -364,31 +380,39 @@ def integrate(
             h_abs = abs(h)
             for i in range(size):
                 stages[0, i] = f[i]
-            for s in range(1, _N_STAGES):
-                _combine(stages, _A[s], h, y, work)
+            for s in range(1, N_STAGES):
+                combine_stages(stages, TABLEAU_A[s], h, y, work)
                 if not _fun(
-                    kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact
+                    kernels,
+                    t + TABLEAU_C[s] * h,
+                    work,
+                    local,
+                    profile,
+                    stages[s],
+                    scratch,
+                    drive,
+                    contact,
                 ):
                     status = _failure(contact)
                     return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
-            _combine(stages, _B, h, y, y_new)
+            combine_stages(stages, TABLEAU_B, h, y, y_new)
             if not _fun(kernels, t_new, y_new, local, profile, f_new, scratch, drive, contact):
                 status = _failure(contact)
                 return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
-            nfev += _N_STAGES
+            nfev += N_STAGES
             for i in range(size):
-                stages[_N_STAGES, i] = f_new[i]
-            error_norm = _error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3)
-            if error_norm < 1.0:
-                if error_norm == 0.0:
-                    factor = _MAX_FACTOR
+                stages[N_STAGES, i] = f_new[i]
+            norm = error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3)
+            if norm < 1.0:
+                if norm == 0.0:
+                    factor = MAX_FACTOR
                 else:
-                    factor = min(_MAX_FACTOR, _SAFETY * error_norm**_ERROR_EXPONENT)
+                    factor = min(MAX_FACTOR, SAFETY * norm**ERROR_EXPONENT)
                 if step_rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
                 break
-            h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm**_ERROR_EXPONENT)
+            h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
             step_rejected = True
             rejected += 1
         if accepted < step_times.shape[0]:
@@ -399,13 +423,21 @@ def integrate(
             overlap = open_gap_negative(contact, y_new)
         impact = False
         if overlap or (sample < n_samples and t_eval[sample] <= t_new):
-            for s in range(_N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
-                _combine(stages, _A[s], h, y, work)
+            for s in range(N_STAGES + 1, _N_EXTENDED):  # the interpolant's extra stages
+                combine_stages(stages, TABLEAU_A[s], h, y, work)
                 _fun(
-                    kernels, t + _C[s] * h, work, local, profile, stages[s], scratch, drive, contact
+                    kernels,
+                    t + TABLEAU_C[s] * h,
+                    work,
+                    local,
+                    profile,
+                    stages[s],
+                    scratch,
+                    drive,
+                    contact,
                 )
             _dense_rows(h, y, y_new, f_new, stages, dense)
-            nfev += _N_EXTENDED - _N_STAGES - 1
+            nfev += _N_EXTENDED - N_STAGES - 1
             if overlap:
                 x = earliest_impact(contact, y, y_new, dense)
                 if x >= 0.0:  # the step ends at the impact

@@ -29,7 +29,7 @@ import numpy as np
 from .._cache import writable_cache_dir
 from .._status import BranchEnd
 from ..case import PARAMETERS, Layout, TorsionalDampingFrame, check_frame
-from . import _arclength, _contact, _dop853, _dynamics, _equilibrium
+from . import _arclength, _contact, _dop853, _dynamics, _equilibrium, _variational
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
 from ._integration import (
@@ -38,6 +38,7 @@ from ._integration import (
     MotorDrive,
     Run,
     SpeedTable,
+    StepControl,
 )
 from ._jit import clear_numba_cache
 from ._kernels import KERNELS, SPECS, KernelTable
@@ -57,6 +58,7 @@ TASKS: dict[str, tuple[str, ...]] = {
     "drive": ("transient",),
     "contact": ("transient",),
     "drive+contact": ("transient",),
+    "cycles": ("transient", "linear"),
 }
 _DESCRIPTIONS = {
     "equilibria": "the equilibrium solver",
@@ -65,6 +67,7 @@ _DESCRIPTIONS = {
     "drive": "the integrator with a motor",
     "contact": "the integrator with ball contact",
     "drive+contact": "the integrator with a motor and ball contact",
+    "cycles": "the variational flow (periodic orbits)",
 }
 
 
@@ -372,6 +375,19 @@ class CompiledModel:
             contact,
         )
         return Integration(*result)
+
+    def variational_flow(
+        self, y: np.ndarray, t_end: float, params: np.ndarray, steps: StepControl, phase_slot: int
+    ) -> tuple[Integration, np.ndarray, np.ndarray]:
+        """y(t_end) and Φ(t_end) = ∂y(t_end)/∂y(0) at constant speed
+        (:func:`._variational.variational_flow`): the outcome, the end state, Φ."""
+        kernels = self._ready("cycles")
+        state = np.array(y, dtype=float)
+        phi = np.empty((len(state), len(state)))
+        result = _variational.variational_flow(
+            kernels, state, float(t_end), _vec(params), int(phase_slot), _typed(steps), phi
+        )
+        return Integration(*result), state, phi
 
     def contact_event(
         self,

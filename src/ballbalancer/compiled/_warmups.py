@@ -68,6 +68,13 @@ def _warm_integrator(model: CompiledModel, motor: bool, touching: bool) -> None:
         model.solve_lcp(np.eye(1), np.zeros(1))
 
 
+def _warm_cycles(model: CompiledModel) -> None:
+    width = 2 * model.size
+    p = np.ones(len(model.layout.parameter_names()))
+    steps = StepControl(1e-8, np.ones(width + width * width), np.inf, 1e-3, 1)
+    model.variational_flow(np.zeros(width), 0.0, p, steps, -1)
+
+
 #: Each task's warm-up: its drivers, called once with the types of real calls.
 WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
     "equilibria": _warm_equilibria,
@@ -76,4 +83,5 @@ WARM_UPS: dict[str, Callable[[CompiledModel], None]] = {
     "drive": partial(_warm_integrator, motor=True, touching=False),
     "contact": partial(_warm_integrator, motor=False, touching=True),
     "drive+contact": partial(_warm_integrator, motor=True, touching=True),
+    "cycles": _warm_cycles,
 }

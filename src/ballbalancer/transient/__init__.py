@@ -18,9 +18,16 @@ from ._compliant import tsuji_damping as tsuji_damping
 from ._cycle_branch import CycleBranch as CycleBranch
 from ._cycle_branch import hopf_cycle_branch as hopf_cycle_branch
 from ._cycle_continuation import continue_cycle as continue_cycle
+from ._cycle_search import cycles_at as cycles_at
 from ._cycles import CycleSet as CycleSet
 from ._cycles import find_cycles as find_cycles
+from ._cycles import lattice_starts as lattice_starts
 from ._extend import simulate_until_settled as simulate_until_settled
+from ._orbit import OrbitFlow as OrbitFlow
+from ._orbit import PeriodicOrbit as PeriodicOrbit
+from ._orbit import measure_orbit as measure_orbit
+from ._orbit import section_returns as section_returns
+from ._orbit import shoot_orbit as shoot_orbit
 from ._outcome import Outcome as Outcome
 from ._outcome import refine_outcome as refine_outcome
 from ._outcome import run_outcome as run_outcome

@@ -14,11 +14,10 @@ and a mesh refined on the residual: Kierzenka & Shampine, ACM TOMS 27 (2001) 299
 the exact compiled Jacobian ∂F/∂y and ∂F/∂μ by central differences.  The branch is continued
 in the amplitude ε from the Hopf point (μ follows, so a fold of cycles, where μ turns, is
 passed and reported); each cycle's Floquet multipliers are the eigenvalues of its monodromy
-matrix, the product over the collocation mesh of sixth-order Magnus steps exp(Ω) with ∂F/∂y
-at the three Gauss points (Blanes, Casas & Ros, BIT 40 (2000) 434–450), taken along the
-compiled DOP853 flow from the cycle's start (rtol 1e-12; the collocation's cubic interpolant
-alone leaves the trivial multiplier off by its tolerance), which is stable for the fast
-decaying rotor modes.
+matrix Φ(T), integrated with the variational equations along the compiled DOP853 flow from
+the cycle's start (:class:`~._orbit.OrbitFlow`, rtol 1e-10): the collocation's cubic
+interpolant alone leaves the trivial multiplier off by its tolerance.  The flow is an
+integrator independent of the collocation, so that it closes the cycle is a check of it.
 
 Near a supercritical Hopf point (l₁ < 0) the amplitude grows like √|μ − μ_H| on the side
 where the equilibrium is unstable, the cycles are stable, and the period tends to 2π/ω.
@@ -38,8 +37,7 @@ from .._status import RESULTS
 from ..analysis import Bifurcation, scales_of
 from ..case import Case
 from ..compiled import CompiledModel, compile_model
-from ._profile import SpeedProfile
-from ._trajectory import IntegratorOptions
+from ._orbit import OrbitFlow, floquet_label
 
 __all__ = ["CycleBranch", "CycleProblem", "CycleRow", "assemble_branch", "hopf_cycle_branch"]
 
@@ -47,8 +45,6 @@ __all__ = ["CycleBranch", "CycleProblem", "CycleRow", "assemble_branch", "hopf_c
 _TOLERANCE = 1e-9
 _MAX_NODES = 20_000
 _DIFFERENCE = 1e-6  # ∂F/∂μ: central difference step, relative to |μ| (or 1)
-#: The Gauss–Legendre points of an interval, where the sixth-order Magnus step samples ∂F/∂y.
-_GAUSS = (0.5 - math.sqrt(15.0) / 10.0, 0.5, 0.5 + math.sqrt(15.0) / 10.0)
 
 
 class CycleRow(NamedTuple):
@@ -226,56 +222,12 @@ class CycleProblem:
         return np.concatenate([end - start - self.winding, self.condition(start, unknowns)])
 
     def monodromy(self, sol: Any) -> np.ndarray:
-        """The monodromy matrix of the scaled state (the same multipliers): one
-        sixth-order Magnus step per mesh interval, along the compiled DOP853 flow from the
-        cycle's start (rtol 1e-12, sampled at the Gauss points), which is more accurate
-        than the collocation's interpolant (module docstring)."""
-        from scipy.linalg import expm
-
-        from ._simulate import simulate
-
+        """The monodromy matrix Φ(T) of the cycle, integrated with the compiled flow from
+        the cycle's start (:class:`~._orbit.OrbitFlow`): more accurate than the
+        collocation's interpolant (module docstring)."""
         period, mu = (float(v) for v in sol.p)
-        p = self._local(mu)
-        widths = np.diff(sol.x)
-        taus = (sol.x[:-1, None] + widths[:, None] * np.array(_GAUSS)[None, :]).ravel()
-        run = simulate(
-            self.case.with_overrides({self.key: mu}),
-            period,
-            initial=sol.y[:, 0] * self.scale,
-            t_eval=period * taus,
-            profile=SpeedProfile.constant(self.case.with_overrides({self.key: mu}).operation.speed),
-            options=IntegratorOptions(rtol=1e-12),
-        )
-        if not run.status.success or len(run.states) != len(taus):
-            raise FloatingPointError(f"the flow along the cycle failed: {run.message}")
-        total = np.eye(len(self.scale))
-        for k, h in enumerate(widths):
-            a1, a2, a3 = (self._matrix(run.states[3 * k + j], p) * (period * h) for j in range(3))
-            first = a2
-            second = math.sqrt(15.0) / 3.0 * (a3 - a1)
-            third = 10.0 / 3.0 * (a3 - 2.0 * a2 + a1)
-            c1 = first @ second - second @ first
-            inner = 2.0 * third + c1
-            c2 = -(first @ inner - inner @ first) / 60.0
-            left_term = -20.0 * first - third + c1
-            right_term = second + c2
-            exponent = first + third / 12.0
-            exponent += (left_term @ right_term - right_term @ left_term) / 240.0
-            total = expm(exponent) @ total
-        return total
-
-    def _matrix(self, y: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """∂F/∂y at the state y, in the scaled state (balanced entries: the exponentials
-        need fewer squarings)."""
-        matrix = self.model.state_matrix(y, p)
-        return matrix * self.scale[None, :] / self.scale[:, None]
-
-
-def _label(multipliers: np.ndarray) -> str:
-    others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
-    if np.all(np.abs(others) < 1 - 1e-6):
-        return "stable"
-    return "unstable" if np.any(np.abs(others) > 1 + 1e-6) else "marginal"
+        flow = OrbitFlow(self.case.with_overrides({self.key: mu}))
+        return flow.variational(sol.y[:, 0] * self.scale, period)[1]
 
 
 def _crossing(before: np.ndarray, after: np.ndarray) -> str | None:
@@ -361,7 +313,7 @@ def assemble_branch(
         np.array([r.max_whirl for r in rows]),
         np.array([r.state for r in rows]),
         multipliers,
-        tuple(_label(m) for m in multipliers),
+        tuple(floquet_label(m) for m in multipliers),
         tuple(float(values[k]) for k in turns),
         tuple(crossings),
         status,

@@ -1,4 +1,5 @@
-r"""A periodic orbit continued in a registry parameter: :func:`continue_cycle`.
+r"""A periodic orbit continued in a registry parameter: :func:`continue_cycle`, by shooting
+(:mod:`._cycle_shooting`) or by collocation (here).
 
 The orbit, given by one state y₀ on it and its period (e.g. a cycle that transients end on,
 from :func:`~._cycles.find_cycles`), is the boundary-value problem of
@@ -28,6 +29,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import Case
 from ._cycle_branch import CycleBranch, CycleProblem, CycleRow, assemble_branch
+from ._cycle_shooting import shooting_branch
 from ._profile import SpeedProfile
 from ._trajectory import IntegratorOptions
 
@@ -106,11 +108,24 @@ def continue_cycle(
     to: float,
     points: int = 40,
     step: float = 5e-3,
+    method: str = "shooting",
+    land: bool = False,
 ) -> CycleBranch:
     """The branch of periodic orbits through the orbit of ``state`` (one point y₀ on it,
     with rates) and ``period`` at the case's value of ``parameter``, continued towards
-    ``to`` for up to ``points`` cycles with arclength steps from ``step`` (scaled; see the
-    module docstring).  The status is ``partial`` where a step failed at its smallest."""
+    ``to`` for up to ``points`` cycles with arclength steps from ``step`` (scaled).
+
+    ``method``: ``"shooting"`` (:func:`~._cycle_shooting.shooting_branch`: the compiled
+    flow and its variational equations; with ``land`` the last cycle is at ``to``
+    exactly) or ``"collocation"`` (the module docstring).  Both take the first step at the
+    same μ, so that each checks the other.  The status is ``partial`` where a step failed
+    at its smallest."""
+    if method == "shooting":
+        return shooting_branch(
+            case, parameter, state, period, to=to, points=points, step=step, land=land
+        )
+    if method != "collocation":
+        raise ValueError(f"method = {method!r}: must be 'shooting' or 'collocation'")
     mu0 = float(case.parameter_vector()[case.resolve(parameter, need="continuable").index])
     mesh, guess, turns = _first_guess(case, CycleProblem(case, parameter, mu0), state, period)
     problem = CycleProblem(case, parameter, mu0, turns, _TOLERANCE)

@@ -1,16 +1,18 @@
 """The periodic orbits a case's runs end on: :func:`find_cycles`.
 
-Runs from random ball positions (the starts of :func:`~._basins.random_starts`) go on, in
-doubling pieces, until they rest or repeat (:mod:`._basins`); each periodic end is refined
-by shooting (:func:`~._outcome.refine_outcome`: period, Floquet multipliers, measures), and
-orbits that agree in period, largest and mean whirl and ball drift rates (1e-5 relative)
-are one.  Transients find the attracting cycles only; the cycle branches born at Hopf
-points, stable and unstable, are :func:`~._cycle_branch.hopf_cycle_branch`'s.
+Runs from random ball positions (the starts of :func:`~._basins.random_starts`) or from a
+lattice of them (:func:`lattice_starts`) go on, in doubling pieces, until they rest or
+repeat (:mod:`._basins`); each periodic end is refined by shooting
+(:func:`~._outcome.refine_outcome`: period, Floquet multipliers, measures), and orbits that
+agree in period, mean whirl and ball drift rates (1e-5 relative) are one.
+Transients find the attracting cycles only; :func:`~._cycle_search.cycles_at` adds the
+cycle branches born at Hopf points and the cycles of nearby speeds, stable and unstable.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -19,9 +21,9 @@ from .._status import RESULTS
 from ..case import Case
 from ._basins import BasinOptions, random_starts, run_to_rest_or_repeat
 from ._outcome import Outcome, refine_outcome
-from ._setup import named_state
+from ._setup import initial_state, named_state
 
-__all__ = ["CycleSet", "find_cycles"]
+__all__ = ["CycleSet", "find_cycles", "lattice_starts", "transient_cycles"]
 
 _SAME = 1e-5  # relative agreement of two orbits' invariants
 
@@ -29,7 +31,10 @@ _SAME = 1e-5  # relative agreement of two orbits' invariants
 @dataclass(frozen=True, eq=False)
 class CycleSet:
     """The distinct periodic orbits found (refined :class:`~._outcome.Outcome` s of kind
-    ``periodic``), with how many runs ended on each (``runs``), and a status."""
+    ``periodic``), with how many runs ended on each (``runs``), how each was found
+    (``found_by``; empty: by transients only), the runs that ended otherwise
+    (``other_ends``, by verdict), the periodic ends shooting failed on (``failed``), and a
+    status."""
 
     case: Case
     cycles: tuple[Outcome, ...]
@@ -38,12 +43,15 @@ class CycleSet:
     status: RESULTS
     message: str
     other_ends: dict[str, int] = field(default_factory=dict)
+    found_by: tuple[tuple[str, ...], ...] = ()
+    failed: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``ballbalancer cycles``."""
         size = self.case.layout.size
         cycles = []
-        for orbit, runs in zip(self.cycles, self.runs, strict=True):
+        found_by = self.found_by or (("transients",),) * len(self.cycles)
+        for orbit, runs, how in zip(self.cycles, self.runs, found_by, strict=True):
             assert orbit.state is not None and orbit.multipliers is not None
             cycles.append(
                 {
@@ -58,6 +66,7 @@ class CycleSet:
                     "ball_drift_rates": [float(v) for v in np.asarray(orbit.ball_drift_rates)],
                     "state": named_state(size, np.asarray(orbit.state)),
                     "runs": runs,
+                    "found_by": list(how),
                 }
             )
         return {
@@ -70,20 +79,54 @@ class CycleSet:
 
 
 def _invariants(orbit: Outcome) -> np.ndarray:
-    return np.concatenate(
-        [[orbit.period, orbit.max_whirl, orbit.mean_whirl], np.asarray(orbit.ball_drift_rates)]
-    )
+    return np.concatenate([[orbit.period, orbit.mean_whirl], np.asarray(orbit.ball_drift_rates)])
 
 
-def find_cycles(case: Case, starts: int = 16, limit: float = 400.0, seed: int = 0) -> CycleSet:
-    """The periodic orbits that runs of ``case`` from ``starts`` random ball positions end
-    on within ``limit`` s (see the module docstring)."""
-    options = BasinOptions(samples=starts, limit=limit, seed=seed)
+def lattice_starts(case: Case, count: int) -> np.ndarray:
+    """Initial states with the rotor at rest at the origin and the balls on a lattice: k
+    angles per ball, 2π j/k + π/(3k) (off the symmetric placings), k the least with k^n ≥
+    ``count`` (n balls in all), and of the balls of one plane only the ordered placings
+    (exchanging two identical balls gives the same motion)."""
+    from itertools import combinations_with_replacement, product
+
+    n = case.n_balls
+    k = max(2, math.ceil(count ** (1.0 / n) - 1e-9)) if n else 1
+    angles = 2 * math.pi * np.arange(k) / k + math.pi / (3 * k)
+    per_plane = [list(combinations_with_replacement(angles, p.balls)) for p in case.planes]
+    base = initial_state(case)
+    rows = []
+    for choice in product(*per_plane):
+        row = base.copy()
+        row[5 : 5 + n] = np.concatenate([np.asarray(c, dtype=float) for c in choice])
+        if _apart_on_planes(case, row[5 : 5 + n]):
+            rows.append(row)
+    return np.array(rows).reshape(len(rows), len(base))
+
+
+def _apart_on_planes(case: Case, angles: np.ndarray) -> bool:
+    """No two touching balls of one plane overlap (always true for point masses)."""
+    start = 0
+    for plane in case.planes:
+        mine = np.sort(angles[start : start + plane.balls])
+        start += plane.balls
+        if plane.contact and plane.balls > 1:
+            gaps = np.diff(np.concatenate([mine, [mine[0] + 2 * math.pi]]))
+            if gaps.min() <= plane.contact_angle:
+                return False
+    return True
+
+
+def transient_cycles(
+    case: Case, starts: np.ndarray, options: BasinOptions, kind: str = "lattice"
+) -> CycleSet:
+    """The distinct periodic orbits that runs of ``case`` from the rows of ``starts`` end
+    on (each run until it rests or repeats, up to ``options.limit`` s), refined by
+    shooting; ``other_ends`` counts the runs that ended otherwise."""
     cycles: list[Outcome] = []
     runs: list[int] = []
     ends: dict[str, int] = {}
     failed = 0
-    for y0 in random_starts(case, options):
+    for y0 in starts:
         run, _, _ = run_to_rest_or_repeat(case, y0, options)
         outcome = run.outcome
         if outcome is None or outcome.kind != "periodic":
@@ -103,22 +146,32 @@ def find_cycles(case: Case, starts: int = 16, limit: float = 400.0, seed: int = 
         else:
             cycles.append(refined)
             runs.append(1)
-    message = (
-        f"{len(cycles)} periodic orbits from {starts} random starts"
-        + (f" ({', '.join(f'{v} ended {k}' for k, v in sorted(ends.items()))})" if ends else "")
-        + "; transients find attracting orbits only (cycles --param follows the branches "
-        "born at Hopf points)"
+    message = f"{len(cycles)} periodic orbits from {len(starts)} {kind} starts" + (
+        f" ({', '.join(f'{v} ended {k}' for k, v in sorted(ends.items()))})" if ends else ""
     )
-    status = RESULTS.partial if failed else RESULTS.successful
     if failed:
         message += f"; shooting did not converge on {failed} periodic ends"
+    status = RESULTS.partial if failed else RESULTS.successful
     order = np.argsort([c.period for c in cycles]) if cycles else np.zeros(0, dtype=int)
     return CycleSet(
         case,
         tuple(cycles[k] for k in order),
         tuple(runs[k] for k in order),
-        starts,
+        len(starts),
         status,
         message,
         ends,
+        failed=failed,
     )
+
+
+def find_cycles(case: Case, starts: int = 16, limit: float = 400.0, seed: int = 0) -> CycleSet:
+    """The periodic orbits that runs of ``case`` from ``starts`` random ball positions end
+    on within ``limit`` s (see the module docstring)."""
+    options = BasinOptions(samples=starts, limit=limit, seed=seed)
+    found = transient_cycles(case, random_starts(case, options), options, "random")
+    note = (
+        "; transients find attracting orbits only (cycles_at also follows the branches born "
+        "at Hopf points and the cycles of nearby speeds)"
+    )
+    return replace(found, message=found.message + note)

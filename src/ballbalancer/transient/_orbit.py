@@ -1,13 +1,17 @@
-r"""Periodic orbits of the autonomous rotating-frame equations (constant speed): found on a
-Poincaré section of a run and refined by single shooting, with Floquet multipliers.
+r"""Periodic orbits at constant speed, by shooting with the variational equations.
 
-The section is x_c = x̄ crossed upwards (x̄ the mean over the run's last half).  Shooting
-solves φ_T(y₀) − y₀ − 2π k = 0 for (y₀, T), x_c(y₀) = x̄ fixed (the phase condition), k the
-whole turns the balls make per period (balls that circulate relative to the rotor return
-modulo 2π), by Newton with the Jacobian from central differences of the compiled flow.
-The monodromy matrix ∂φ_T/∂y₀ is that Jacobian; its eigenvalues are the Floquet
-multipliers, one of which is 1 (the flow along the orbit).  Stable: every other multiplier
-inside the unit circle.
+An autonomous orbit (the rotating-frame equations of a time-invariant layout) solves
+φ_T(y₀) − y₀ − 2π k = 0 for (y₀, T) with x_c(y₀) fixed (the phase condition: the section
+x_c = x̄ of the run it came from), k the whole turns each ball makes per period (balls that
+circulate relative to the rotor return modulo 2π).  A time-periodic layout (anisotropic
+bearings, transverse gravity: the spin angle φ = ω t enters) has a forced period, T = 2π/ω
+times the number of turns asked for, and every component of y₀ free.
+
+Newton's Jacobian is exact: [Φ(T) − I, F(y(T))] with the monodromy matrix Φ(T) = ∂φ_T/∂y₀
+integrated with the flow (:meth:`~ballbalancer.compiled.CompiledModel.variational_flow`,
+the compiled DOP853 at rtol 1e-10).  At the converged orbit, Φ(T)'s eigenvalues are the
+Floquet multipliers; one of them is 1 for an autonomous orbit (the flow along it).
+Stable: every other multiplier inside the unit circle (all of them, for a forced orbit).
 """
 
 from __future__ import annotations
@@ -18,24 +22,111 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._results import ReadOnlyArrays
-from ..analysis import scales_of
-from ..case import Case
+from .._status import IntegratorStatus
+from ..case import PARAMETERS, Case
+from ..compiled import Run, SettleControl, SpeedTable, StepControl, compile_model
 from ._profile import SpeedProfile
-from ._trajectory import IntegratorOptions
+from ._setup import phase_slot, state_scales
 
-__all__ = ["PeriodicOrbit", "section_returns", "shoot_orbit"]
+__all__ = [
+    "FLOW_RTOL",
+    "OrbitFlow",
+    "OrbitMeasures",
+    "PeriodicOrbit",
+    "floquet_label",
+    "measure_orbit",
+    "section_returns",
+    "shoot_orbit",
+]
 
-_SHOOTING = IntegratorOptions(rtol=1e-12, atol_scale=1e-3)
-#: The monodromy's difference step (scaled): where truncation and the flow's round-off
-#: (rtol 1e-12) balance — the trivial multiplier comes out 1 to 4e-8 (3e-6 at 1e-6).
-_MONODROMY_STEP = 1e-4
+#: The flow's relative tolerance for shooting and monodromy matrices.  On the planar
+#: rotor's circulating orbit (T = 4.34 s) the flow closes the orbit to 3e-11 (scaled) and
+#: the trivial multiplier is 1 to 3e-12 at 1e-10; at 1e-12, to 3e-11 and 1e-12 (2× the time).
+FLOW_RTOL = 1e-10
+_MAX_NEWTON = 12
+_OMEGA = PARAMETERS["operation.speed"].index
+#: A multiplier this close to the unit circle is neither inside nor outside: ``marginal``.
+_CIRCLE = 1e-6
+
+
+class OrbitFlow:
+    """The flow of a case at constant speed, with one parameter ``key`` free to change
+    (``None``: none): its end state and monodromy matrix over any time, and the field.
+    The state scale ``scale`` (:func:`~._setup.state_scales` at the case's speed) weighs
+    the tolerances and the residuals."""
+
+    def __init__(self, case: Case, key: str | None = None) -> None:
+        self.case = case
+        self.model = compile_model(case.layout)
+        self.params = case.parameter_vector()
+        self.index = -1
+        if key is not None:
+            index = case.resolve(key, need="continuable").index
+            assert index is not None  # continuable: the case's model has its symbol
+            self.index = index
+        self.scale = state_scales(case, max(case.operation.speed, 1.0))
+        self.phase_slot = phase_slot(case)
+        self.size = case.layout.size
+        tol = FLOW_RTOL * 1e-3
+        atol = np.concatenate(
+            [tol * self.scale, (tol * np.outer(self.scale, 1 / self.scale)).ravel()]
+        )
+        self.steps = StepControl(FLOW_RTOL, atol, math.inf, 0.0, 10_000_000)
+        width = 2 * self.size
+        self._state_steps = self.steps._replace(atol=atol[:width])
+        never = np.full(width, np.inf)
+        self._settle = SettleControl(never, math.inf, False, never)
+
+    def _params(self, mu: float | None) -> np.ndarray:
+        if mu is None or self.index < 0:
+            return self.params
+        p = self.params.copy()
+        p[self.index] = mu
+        return p
+
+    def variational(
+        self, y0: np.ndarray, duration: float, mu: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """y(duration) and Φ(duration) from y0; raises FloatingPointError if the flow fails."""
+        done, end, phi = self.model.variational_flow(
+            np.asarray(y0, dtype=float), duration, self._params(mu), self.steps, self.phase_slot
+        )
+        if done.status != IntegratorStatus.REACHED_END:
+            raise FloatingPointError(f"the variational flow failed: {done.status.name}")
+        return end, phi
+
+    def end(self, y0: np.ndarray, duration: float, mu: float | None = None) -> np.ndarray:
+        """y(duration) from y0 (the flow alone, cheaper than :meth:`variational`); raises
+        FloatingPointError if it fails."""
+        p = self._params(mu)
+        speed = float(p[_OMEGA])  # a constant profile sets ω from its table
+        table = SpeedTable(np.zeros(1), np.array([speed]), self.phase_slot)
+        y = np.array(y0, dtype=float)
+        run = Run(y, float(duration), np.zeros(0), p, table, self._state_steps, self._settle)
+        done = self.model.integrate(run, np.zeros((0, len(y))), np.zeros(0))
+        if done.status != IntegratorStatus.REACHED_END:
+            raise FloatingPointError(f"the flow failed: {done.status.name}")
+        return y
+
+    def field(self, y: np.ndarray, mu: float | None = None) -> np.ndarray:
+        """dy/dt at y (at t = 0 of a forced layout)."""
+        return self.model.rhs(np.asarray(y, dtype=float), self._params(mu))
+
+    def winding(self, y0: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The scaled gap (end − y0 − 2π k)/s and each ball's whole turns k."""
+        balls = slice(5, self.size)
+        turns = np.round((end[balls] - y0[balls]) / (2 * math.pi))
+        gap = end - y0
+        gap[balls] -= 2 * math.pi * turns
+        return gap / self.scale, turns
 
 
 @dataclass(frozen=True, eq=False)
 class PeriodicOrbit(ReadOnlyArrays):
-    """A periodic orbit: one ``state`` y₀ on it (on the section), its ``period`` (s), the
-    ``turns`` each ball makes per period, the Floquet ``multipliers`` (sorted by modulus,
-    largest first), ``stability``, and the shooting residual (scaled)."""
+    """A periodic orbit: one ``state`` y₀ on it, its ``period`` (s), the ``turns`` each
+    ball makes per period, the Floquet ``multipliers`` (largest modulus first),
+    ``stability``, the shooting residual (scaled), and whether the orbit is ``autonomous``
+    (one trivial multiplier) or forced (a time-periodic layout)."""
 
     state: np.ndarray
     period: float
@@ -43,11 +134,23 @@ class PeriodicOrbit(ReadOnlyArrays):
     multipliers: np.ndarray
     stability: str
     residual: float
+    autonomous: bool = True
 
     @property
     def trivial_multiplier_error(self) -> float:
         """|μ − 1| of the multiplier nearest 1 (the flow's own direction)."""
         return float(np.abs(self.multipliers - 1.0).min())
+
+
+def floquet_label(multipliers: np.ndarray, autonomous: bool = True) -> str:
+    """``stable``, ``unstable`` or ``marginal`` from the Floquet multipliers; for an
+    autonomous orbit the one nearest 1 is the flow's own and is left out."""
+    others = multipliers
+    if autonomous:
+        others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
+    if np.all(np.abs(others) < 1 - _CIRCLE):
+        return "stable"
+    return "unstable" if np.any(np.abs(others) > 1 + _CIRCLE) else "marginal"
 
 
 def section_returns(times: np.ndarray, states: np.ndarray) -> list[tuple[float, np.ndarray]]:
@@ -63,78 +166,79 @@ def section_returns(times: np.ndarray, states: np.ndarray) -> list[tuple[float, 
     return out
 
 
-def _flow(case: Case, y0: np.ndarray, period: float) -> np.ndarray:
-    from ._simulate import simulate  # the flow map: one compiled run
-
-    run = simulate(
-        case,
-        period,
-        initial=y0,
-        t_eval=np.array([0.0, period]),
-        profile=SpeedProfile.constant(case.operation.speed),
-        options=_SHOOTING,
-    )
-    if not run.status.success or len(run.states) < 2:
-        raise FloatingPointError(f"the flow failed: {run.message}")
-    return run.states[-1]
-
-
 def shoot_orbit(
     case: Case, y_guess: np.ndarray, period_guess: float, tolerance: float = 1e-10
 ) -> PeriodicOrbit | None:
-    """The periodic orbit through the section near (y_guess, period_guess), or None if
-    shooting does not converge in 12 Newton steps."""
-    size = case.layout.size
-    scales = scales_of(case)
-    omega = case.operation.speed
-    scale = np.concatenate([scales.variable, scales.variable * omega])
-    free = np.arange(1, 2 * size)  # x_c stays on the section
+    """The periodic orbit near (y_guess, period_guess), or None if Newton does not bring
+    the scaled residual below ``tolerance`` in 12 steps (module docstring).  For a
+    time-periodic layout ``period_guess`` is the forced period and stays fixed."""
+    flow = OrbitFlow(case)
+    autonomous = not case.layout.periodic
+    width = 2 * flow.size
+    free = np.arange(1, width) if autonomous else np.arange(width)  # x_c on the section
+    scale = flow.scale
     y, period = np.array(y_guess, dtype=float), float(period_guess)
-    balls = slice(5, size)
-
-    def residual(y: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
-        end = _flow(case, y, period)
-        turns = np.round((end[balls] - y[balls]) / (2 * math.pi))
-        gap = end - y
-        gap[balls] -= 2 * math.pi * turns
-        return gap / scale, turns
-
-    value, turns = residual(y, period)
-    for _ in range(12):
-        jac = np.empty((2 * size, len(free) + 1))
-        h = 1e-6
-        for c, i in enumerate(free):
-            step = np.zeros(2 * size)
-            step[i] = h * scale[i]
-            plus, _ = residual(y + step, period)
-            minus, _ = residual(y - step, period)
-            jac[:, c] = (plus - minus) / (2 * h)
-        dt = h * period
-        jac[:, -1] = (residual(y, period + dt)[0] - residual(y, period - dt)[0]) / (2 * dt)
+    for _ in range(_MAX_NEWTON):
+        try:
+            end, phi = flow.variational(y, period)
+        except FloatingPointError:
+            return None
+        value, turns = flow.winding(y, end)
         norm = float(np.abs(value).max())
         if norm < tolerance:
             break
+        scaled = (phi - np.eye(width)) * scale[None, :] / scale[:, None]
+        jac = scaled[:, free]
+        if autonomous:
+            jac = np.column_stack([jac, flow.field(end) / scale])
         delta = np.linalg.lstsq(jac, -value, rcond=None)[0]
         y = y.copy()
-        y[free] += delta[:-1] * scale[free]
-        period += delta[-1]
-        if not (period > 0 and math.isfinite(period)):
+        y[free] += delta[: len(free)] * scale[free]
+        if autonomous:
+            period += float(delta[-1])
+        if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(y))):
             return None
-        value, turns = residual(y, period)
     else:
         return None
-    monodromy = np.empty((2 * size, 2 * size))
-    for j in range(2 * size):  # ∂φ_T/∂y₀ in the scaled state, differenced with step h
-        step = np.zeros(2 * size)
-        step[j] = _MONODROMY_STEP * scale[j]
-        change = residual(y + step, period)[0] - residual(y - step, period)[0]
-        monodromy[:, j] = change / (2 * _MONODROMY_STEP)
-    monodromy += np.eye(2 * size)  # residual = (φ_T(y) − y)/s: add back the identity
-    multipliers = np.linalg.eigvals(monodromy)
+    multipliers = np.linalg.eigvals(phi)
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-    others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
-    stable = bool(np.all(np.abs(others) < 1 - 1e-6))
-    label = (
-        "stable" if stable else ("unstable" if np.any(np.abs(others) > 1 + 1e-6) else "marginal")
+    label = floquet_label(multipliers, autonomous)
+    return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous)
+
+
+@dataclass(frozen=True, eq=False)
+class OrbitMeasures:
+    """Over one period: the largest and the time-mean whirl radius (m), the largest tilt
+    (rad), each ball's mean drift rate relative to the rotor (rad/s), and the samples
+    (``times``, ``states``: 401 over the period, for plots)."""
+
+    max_whirl: float
+    mean_whirl: float
+    max_tilt: float
+    ball_drift_rates: np.ndarray
+    times: np.ndarray
+    states: np.ndarray
+
+
+def measure_orbit(case: Case, orbit: PeriodicOrbit, samples: int = 401) -> OrbitMeasures:
+    """The measures of ``orbit`` (a cycle of ``case`` at its speed) from one period of the
+    compiled flow sampled ``samples`` times."""
+    from ._simulate import simulate
+
+    lap = simulate(
+        case,
+        orbit.period,
+        initial=np.array(orbit.state),
+        profile=SpeedProfile.constant(case.operation.speed),
+        samples=samples,
     )
-    return PeriodicOrbit(y, period, turns, multipliers, label, float(np.abs(value).max()))
+    whirl = np.hypot(lap.states[:, 0], lap.states[:, 1])
+    tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
+    return OrbitMeasures(
+        float(whirl.max()),
+        float(np.trapezoid(whirl, lap.times) / orbit.period),
+        float(tilt.max()),
+        2 * math.pi * np.asarray(orbit.turns) / orbit.period,
+        np.asarray(lap.times),
+        np.asarray(lap.states),
+    )

@@ -27,7 +27,7 @@ from ..analysis import classify, contact_state_at, has_contact, has_friction, sc
 from ..case import PARAMETERS, Case
 from ..compiled import compile_model
 from ._lyapunov import largest_lyapunov
-from ._orbit import section_returns, shoot_orbit
+from ._orbit import measure_orbit, section_returns, shoot_orbit
 from ._profile import SpeedProfile
 from ._setup import state_scales
 
@@ -221,17 +221,7 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         f"on a {orbit.stability} periodic orbit of period {orbit.period:.8g} s (shooting, "
         f"residual {orbit.residual:.1e}; largest nontrivial Floquet multiplier {largest:.4g})"
     )
-    from ._simulate import simulate  # one period of the orbit, for its measures
-
-    lap = simulate(
-        case,
-        orbit.period,
-        initial=np.array(orbit.state),
-        profile=SpeedProfile.constant(float(run.omega[-1])),
-        samples=401,
-    )
-    whirl = np.hypot(lap.states[:, 0], lap.states[:, 1])
-    tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
+    measures = measure_orbit(case, orbit)
     return replace(
         outcome,
         message=message,
@@ -239,10 +229,10 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         period=orbit.period,
         state=orbit.state,
         multipliers=orbit.multipliers,
-        max_whirl=float(whirl.max()),
-        mean_whirl=float(np.trapezoid(whirl, lap.times) / orbit.period),
-        max_tilt=float(tilt.max()),
-        ball_drift_rates=2 * math.pi * orbit.turns / orbit.period,
+        max_whirl=measures.max_whirl,
+        mean_whirl=measures.mean_whirl,
+        max_tilt=measures.max_tilt,
+        ball_drift_rates=measures.ball_drift_rates,
     )
 
 

@@ -1,0 +1,188 @@
+r"""The flow and its variational equations, compiled: y(t) and Φ(t) = ∂y(t)/∂y(0).
+
+Integrates the first-order equations of motion at a constant speed ω (in ``p``) together
+with Φ̇ = A(y) Φ, Φ(0) = I, A = ∂(dy/dt)/∂y = [[0, I], [M⁻¹ ∂(f − M q̈)/∂q, M⁻¹ ∂f/∂u]]
+from the exact ``linearization`` kernel (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+§I.14).  At the end of one period, Φ is the monodromy matrix: its eigenvalues are the
+Floquet multipliers, and [Φ − I, dy/dt] is the exact Jacobian of the shooting residual.
+A time-periodic layout gets its spin angle φ = ω t in ``p[phase_slot]`` (−1: none).
+
+The stepper is the DOP853 of :mod:`._dop853` (the same tableau, step-size control and
+initial step), on the augmented state z = (y, Φ row by row), its error norm over all
+of z with the tolerances of ``steps.atol`` (one per component of z).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._status import IntegratorStatus
+from ..case import PARAMETERS
+from ._dop853 import (
+    ERROR_EXPONENT,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    N_STAGES,
+    SAFETY,
+    TABLEAU_A,
+    TABLEAU_B,
+    TABLEAU_C,
+    combine_stages,
+    error_norm,
+    rms,
+)
+from ._integration import Integration
+from ._jit import jit
+from ._kernels import linearization, mass_forcing
+from ._linalg import cholesky_factor, cholesky_substitute
+
+__all__ = ["variational_flow"]
+
+_OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
+
+
+@jit(internal=True)
+def _augmented_rhs(kernels, t, z, local, phase_slot, omega, dz, work):
+    """dz/dt of z = (q, u, Φ); False if M(q) is not positive definite."""
+    q, u, acc, mass, forcing, factor, jq, ju, column, solved = work
+    size = q.shape[0]
+    width = 2 * size
+    if phase_slot >= 0:
+        local[phase_slot] = omega * t
+    for i in range(size):
+        q[i] = z[i]
+        u[i] = z[size + i]
+    mass_forcing(kernels, q, u, local, 0.0, mass, forcing)
+    if not cholesky_factor(mass, factor):
+        return False
+    cholesky_substitute(factor, forcing, acc)
+    linearization(kernels, q, u, acc, local, 0.0, jq, ju)
+    for i in range(size):
+        dz[i] = u[i]
+        dz[size + i] = acc[i]
+    for j in range(width):  # column j of Φ: dΦ_q = Φ_u, dΦ_u = M⁻¹ (Jq Φ_q + Ju Φ_u)
+        for i in range(size):
+            total = 0.0
+            for k in range(size):
+                total += jq[i, k] * z[width + k * width + j]
+                total += ju[i, k] * z[width + (size + k) * width + j]
+            column[i] = total
+            dz[width + i * width + j] = z[width + (size + i) * width + j]
+        cholesky_substitute(factor, column, solved)
+        for i in range(size):
+            dz[width + (size + i) * width + j] = solved[i]
+    return True
+
+
+@jit
+def variational_flow(kernels, y, t_end, p, phase_slot, steps, phi):
+    """Integrate y and Φ from (0, y, I) to t_end (see the module docstring): ``y`` is
+    updated in place to y(t_end) and ``phi`` receives Φ(t_end).  ``steps`` is a
+    :class:`StepControl` over z = (y, Φ) (its atol has 2s + 4s² entries).  Returns an
+    :class:`Integration` (no samples, no settle event)."""
+    width = y.shape[0]
+    size = width // 2
+    n = width + width * width
+    local = p.copy()
+    omega = p[_OMEGA]
+    work = (
+        np.empty(size),
+        np.empty(size),
+        np.empty(size),
+        np.empty((size, size)),
+        np.empty(size),
+        np.empty((size, size)),
+        np.empty((size, size)),
+        np.empty((size, size)),
+        np.empty(size),
+        np.empty(size),
+    )
+    z = np.zeros(n)
+    for i in range(width):
+        z[i] = y[i]
+        z[width + i * width + i] = 1.0
+    stages = np.empty((N_STAGES + 1, n))
+    z_new, f, f_new, work_z = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    scale, err5, err3 = np.empty(n), np.empty(n), np.empty(n)
+    nfev, accepted, rejected = 0, 0, 0
+    t = 0.0
+    if not _augmented_rhs(kernels, t, z, local, phase_slot, omega, f, work):
+        return Integration(IntegratorStatus.SINGULAR_MASS_MATRIX, t, 0, nfev, 0, 0, -1.0)
+    nfev += 1
+    if steps.first_step > 0.0:
+        h_abs = steps.first_step
+    else:  # select_initial_step of SciPy, as in _dop853.integrate
+        for i in range(n):
+            scale[i] = steps.atol[i] + abs(z[i]) * steps.rtol
+        d0 = rms(z, scale)
+        d1 = rms(f, scale)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, t_end)
+        for i in range(n):
+            work_z[i] = z[i] + h0 * f[i]
+        _augmented_rhs(kernels, h0, work_z, local, phase_slot, omega, f_new, work)
+        nfev += 1
+        for i in range(n):
+            err5[i] = f_new[i] - f[i]
+        d2 = rms(err5, scale) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h_abs = min(100.0 * h0, h1, t_end, steps.max_step)
+    while t < t_end:
+        if accepted >= steps.max_steps:
+            return Integration(IntegratorStatus.MAX_STEPS, t, 0, nfev, accepted, rejected, -1.0)
+        min_step = 10.0 * abs(math.nextafter(t, math.inf) - t)
+        h_abs = min(max(h_abs, min_step), steps.max_step)
+        step_rejected = False
+        while True:
+            if h_abs < min_step:
+                status = IntegratorStatus.STEP_TOO_SMALL
+                return Integration(status, t, 0, nfev, accepted, rejected, -1.0)
+            t_new = min(t + h_abs, t_end)
+            h = t_new - t
+            h_abs = abs(h)
+            for i in range(n):
+                stages[0, i] = f[i]
+            for s in range(1, N_STAGES):
+                combine_stages(stages, TABLEAU_A[s], h, z, work_z)
+                if not _augmented_rhs(
+                    kernels, t + TABLEAU_C[s] * h, work_z, local, phase_slot, omega, stages[s], work
+                ):
+                    status = IntegratorStatus.SINGULAR_MASS_MATRIX
+                    return Integration(status, t, 0, nfev, accepted, rejected, -1.0)
+            combine_stages(stages, TABLEAU_B, h, z, z_new)
+            if not _augmented_rhs(kernels, t_new, z_new, local, phase_slot, omega, f_new, work):
+                status = IntegratorStatus.SINGULAR_MASS_MATRIX
+                return Integration(status, t, 0, nfev, accepted, rejected, -1.0)
+            nfev += N_STAGES
+            for i in range(n):
+                stages[N_STAGES, i] = f_new[i]
+            norm = error_norm(stages, z, z_new, h_abs, steps, scale, err5, err3)
+            if norm < 1.0:
+                factor = (
+                    MAX_FACTOR if norm == 0.0 else min(MAX_FACTOR, SAFETY * norm**ERROR_EXPONENT)
+                )
+                if step_rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
+            step_rejected = True
+            rejected += 1
+        accepted += 1
+        t = t_new
+        for i in range(n):
+            z[i] = z_new[i]
+            f[i] = f_new[i]
+        for i in range(width):
+            if not math.isfinite(z[i]):
+                return Integration(IntegratorStatus.BLOW_UP, t, 0, nfev, accepted, rejected, -1.0)
+    for i in range(width):
+        y[i] = z[i]
+        for j in range(width):
+            phi[i, j] = z[width + i * width + j]
+    return Integration(IntegratorStatus.REACHED_END, t, 0, nfev, accepted, rejected, -1.0)

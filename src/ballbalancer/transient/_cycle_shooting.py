@@ -1,0 +1,225 @@
+r"""A periodic orbit continued in a registry parameter by shooting: :func:`shooting_branch`.
+
+The unknowns are x = (y₀/s, T/T₀, μ/μ̂) (μ̂ = max(|μ₀|, 1)); the equations are the scaled
+shooting residual (φ_T(y₀; μ) − y₀ − 2π k)/s, the Poincaré phase condition
+⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the pseudo-arclength step
+⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller 1977; the shooting
+form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §4).  Newton's
+Jacobian is exact in y₀ and T (the monodromy matrix Φ(T) and F(y(T)), from the variational
+equations of :class:`~._orbit.OrbitFlow`) and a central difference of the flow in μ.  The
+multipliers of each cycle are the eigenvalues of Φ(T) at the converged cycle, so the
+branch passes folds of cycles (μ turning) and reports them, with the crossings of the
+unit circle (:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
+solved at μ = ``to`` exactly, once the branch has passed it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._status import RESULTS
+from ..case import Case
+from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
+from ._orbit import OrbitFlow, PeriodicOrbit, floquet_label, measure_orbit
+
+__all__ = ["shooting_branch"]
+
+_TOLERANCE = 1e-10  # the scaled shooting residual of every cycle
+_NEWTON = 8
+_HALVINGS = 4
+_DIFFERENCE = 1e-6  # ∂φ/∂μ: central difference step, relative to μ̂
+
+
+@dataclass
+class _Cycle:
+    x: np.ndarray
+    phi: np.ndarray
+    turns: np.ndarray
+    residual: float
+
+
+class _Shooting:
+    """The scaled unknowns, the flow and Newton's corrector."""
+
+    def __init__(self, case: Case, key: str, period: float) -> None:
+        self.flow = OrbitFlow(case, key)
+        self.key = key
+        self.mu_scale = max(abs(float(self.flow.params[self.flow.index])), 1.0)
+        self.period0 = float(period)
+        self.width = 2 * self.flow.size
+
+    def pack(self, y: np.ndarray, period: float, mu: float) -> np.ndarray:
+        return np.concatenate([y / self.flow.scale, [period / self.period0, mu / self.mu_scale]])
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, float, float]:
+        w = self.width
+        return x[:w] * self.flow.scale, float(x[w] * self.period0), float(x[w + 1] * self.mu_scale)
+
+    def correct(
+        self, x: np.ndarray, anchor: np.ndarray, row: np.ndarray, target: float
+    ) -> _Cycle | None:
+        """Newton from ``x`` on the shooting residual, the phase condition at ``anchor``
+        (a cycle's x) and the last row ``row``·x = ``target`` (a fixed μ, or the
+        arclength step); None if it does not converge.  The Jacobian is formed at the
+        first iterate and kept while the residual falls tenfold a step (chord steps, each
+        one flow of the state alone); Φ(T) is then integrated once more at the converged
+        cycle, for its multipliers."""
+        y_k, _, mu_k = self.unpack(anchor)
+        field = self.flow.field(y_k, mu_k) / self.flow.scale
+        phase = np.concatenate([field / max(float(np.linalg.norm(field)), 1e-300), [0.0, 0.0]])
+        jac: np.ndarray | None = None
+        before = math.inf
+        try:
+            for _ in range(_NEWTON):
+                y, period, mu = self.unpack(x)
+                if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(x))):
+                    return None
+                if jac is None:
+                    end, phi = self.flow.variational(y, period, mu)
+                    jac = self._jacobian(phi, end, y, period, mu, phase, row)
+                else:
+                    end = self.flow.end(y, period, mu)
+                gap, turns = self.flow.winding(y, end)
+                value = np.concatenate([gap, [phase @ (x - anchor), row @ x - target]])
+                norm = float(np.abs(value).max())
+                if norm < _TOLERANCE:
+                    end, phi = self.flow.variational(y, period, mu)
+                    gap, turns = self.flow.winding(y, end)
+                    return _Cycle(x, phi, turns, float(np.abs(gap).max()))
+                if norm > 0.1 * before:  # slow: a fresh Jacobian at this iterate
+                    end, phi = self.flow.variational(y, period, mu)
+                    jac = self._jacobian(phi, end, y, period, mu, phase, row)
+                before = norm
+                x = x - np.linalg.solve(jac, value)
+        except (FloatingPointError, np.linalg.LinAlgError):
+            return None
+        return None
+
+    def _jacobian(
+        self,
+        phi: np.ndarray,
+        end: np.ndarray,
+        y: np.ndarray,
+        period: float,
+        mu: float,
+        phase: np.ndarray,
+        row: np.ndarray,
+    ) -> np.ndarray:
+        """The scaled Jacobian: [S⁻¹(Φ − I)S, T₀F(y(T))/s, μ̂ ∂φ/∂μ / s; phase; row]."""
+        flow, w = self.flow, self.width
+        step = _DIFFERENCE * self.mu_scale
+        change = flow.end(y, period, mu + step) - flow.end(y, period, mu - step)
+        jac = np.zeros((w + 2, w + 2))
+        jac[:w, :w] = (phi - np.eye(w)) * flow.scale[None, :] / flow.scale[:, None]
+        jac[:w, w] = self.period0 * flow.field(end, mu) / flow.scale
+        jac[:w, w + 1] = self.mu_scale * change / (2 * step) / flow.scale
+        jac[w] = phase
+        jac[w + 1] = row
+        return jac
+
+    def row(self, case: Case, cycle: _Cycle) -> CycleRow:
+        y, period, mu = self.unpack(cycle.x)
+        multipliers = np.linalg.eigvals(cycle.phi)
+        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        label = floquet_label(multipliers)
+        orbit = PeriodicOrbit(y, period, cycle.turns, multipliers, label, cycle.residual)
+        at = case.with_overrides({self.key: mu})
+        whirl = measure_orbit(at, orbit).max_whirl
+        return CycleRow(mu, 0.0, period, whirl, y, multipliers)
+
+
+def shooting_branch(
+    case: Case,
+    parameter: str,
+    state: np.ndarray,
+    period: float,
+    *,
+    to: float,
+    points: int = 40,
+    step: float = 5e-3,
+    land: bool = False,
+    before: tuple[np.ndarray, float, float] | None = None,
+    max_period: float = math.inf,
+) -> CycleBranch:
+    """The branch of periodic orbits through (``state``, ``period``) at the case's value of
+    ``parameter``, continued by shooting for up to ``points`` cycles with arclength steps
+    from ``step`` (scaled; module docstring), until μ passes ``to``.  The first step is a
+    natural step towards ``to``; with ``before`` = (state, period, μ) of an earlier cycle of
+    the same branch, the secant from it instead (the branch keeps its own direction, and may
+    pass folds on its way to ``to``).  The branch ends where the period passes
+    ``max_period`` (it nears a homoclinic orbit, where the period grows without bound).
+    The status is ``partial`` where a step failed at its smallest."""
+    shooting = _Shooting(case, parameter, period)
+    w = shooting.width
+    mu0 = float(shooting.flow.params[shooting.flow.index])
+    start = shooting.pack(np.asarray(state, dtype=float), period, mu0)
+    first = shooting.correct(start, start, _fixed_mu(w), start[w + 1])
+    if first is None:
+        message = "shooting did not converge on the given orbit"
+        return assemble_branch(case, parameter, None, [], RESULTS.search_failed, message)
+    history = [first.x]
+    if before is not None:
+        history.insert(0, shooting.pack(np.asarray(before[0], dtype=float), *before[1:]))
+    cycles = [first]
+    direction = 1.0 if to >= mu0 else -1.0
+    target = to / shooting.mu_scale
+    status, message, size = RESULTS.successful, "", step
+    while len(cycles) < points and first.x[w + 1] != target:
+        last = history[-1]
+        trial, halvings = None, 0
+        while trial is None and halvings <= _HALVINGS:
+            trial = _advance(shooting, history, size, direction)
+            if trial is None:
+                size *= 0.5
+                halvings += 1
+        if trial is None:
+            status = RESULTS.partial
+            message = f"; a step failed at {parameter} = {last[w + 1] * shooting.mu_scale:.8g}"
+            break
+        if (trial.x[w + 1] - target) * (last[w + 1] - target) <= 0:  # passed ``to``
+            if land:
+                share = (target - last[w + 1]) / (trial.x[w + 1] - last[w + 1])
+                guess = last + share * (trial.x - last)
+                landed = shooting.correct(guess, last, _fixed_mu(w), target)
+                trial = landed if landed is not None else trial
+            cycles.append(trial)
+            break
+        cycles.append(trial)
+        history.append(trial.x)
+        size = min(size * 1.3, 4 * step)
+        if trial.x[w] * shooting.period0 > max_period:
+            message = (
+                f"; the period passed {max_period:.4g} s at {parameter} = "
+                f"{trial.x[w + 1] * shooting.mu_scale:.8g} (towards a homoclinic orbit?)"
+            )
+            break
+    rows = [shooting.row(case, c) for c in cycles]
+    summary = f"{len(rows)} cycles continued by shooting from {parameter} = {mu0:.8g}" + message
+    return assemble_branch(case, parameter, None, rows, status, summary)
+
+
+def _fixed_mu(width: int) -> np.ndarray:
+    """The last row of a cycle at a fixed μ: (0, …, 0, 1)·x."""
+    row = np.zeros(width + 2)
+    row[width + 1] = 1.0
+    return row
+
+
+def _advance(
+    shooting: _Shooting, history: list[np.ndarray], size: float, direction: float
+) -> _Cycle | None:
+    """The next cycle: a natural step in μ from a lone first cycle, else the secant
+    predictor and the arclength condition."""
+    w = shooting.width
+    last = history[-1]
+    if len(history) == 1:
+        return shooting.correct(last, last, _fixed_mu(w), last[w + 1] + direction * size)
+    secant = last - history[-2]
+    length = float(np.linalg.norm(secant))
+    if length == 0:
+        return None
+    tangent = secant / length
+    return shooting.correct(last + size * tangent, last, tangent, tangent @ last + size)

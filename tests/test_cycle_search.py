@@ -1,0 +1,117 @@
+"""``cycles_at`` / ``ballbalancer cycles CASE`` (issue 13): every periodic orbit at a
+case's own parameters, found three ways — transients from a lattice of ball positions, the
+cycle branch of a Hopf point continued to the speed, and the cycles of nearby speeds
+continued to it.
+
+The reference rotor at 99.8 rad/s, just below its supercritical Hopf point (99.895 rad/s):
+every lattice run ends on an orbit where both balls circulate (period 3.18 s), which the
+transients of 96.8 and 102.8 rad/s also reach, continued to 99.8 rad/s; the small stable
+oscillation of the balls born at the Hopf point (period 6.79 s, no drift) is reached by
+none of the lattice runs, only along its branch.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from ballbalancer import reference_case
+from ballbalancer.cli import app
+from ballbalancer.transient import (
+    SpeedProfile,
+    continue_cycle,
+    cycles_at,
+    lattice_starts,
+    refine_outcome,
+    simulate,
+)
+
+
+@pytest.fixture(scope="module")
+def near_hopf():
+    case = reference_case().with_overrides({"operation.speed": 99.8})
+    return case, cycles_at(case, starts=4)
+
+
+def test_three_ways_find_both_cycles(near_hopf) -> None:
+    """Two cycles: the circulating one (by the transients and from both nearby speeds) and
+    the Hopf oscillation (by its branch only); each has one multiplier 1 to 1e-8 and is
+    stable; the ball drift rates tell circulating from oscillating balls."""
+    _, found = near_hopf
+    assert found.status.name == "successful", found.message
+    assert len(found.cycles) == 2
+    circulating, oscillating = sorted(found.cycles, key=lambda c: c.period)
+    how = dict(zip((c.period for c in found.cycles), found.found_by, strict=True))
+    assert set(how[circulating.period]) == {
+        "transients",
+        "nearby 96.806 rad/s",
+        "nearby 102.794 rad/s",
+    }
+    assert how[oscillating.period] == ("hopf 99.895179 rad/s",)
+    for cycle in found.cycles:
+        assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
+        assert cycle.stability == "stable"
+    assert np.all(np.asarray(circulating.ball_drift_rates) < -1.0)
+    np.testing.assert_allclose(oscillating.ball_drift_rates, 0.0, atol=1e-12)
+    assert circulating.period == pytest.approx(3.18396326, rel=1e-8)
+    assert oscillating.period == pytest.approx(6.78727463, rel=1e-8)
+
+
+def test_the_hopf_cycle_agrees_with_collocation_and_a_long_transient(near_hopf) -> None:
+    """Independent checks of the cycle traced from the Hopf point by shooting: collocation
+    at 99.8 rad/s from its state gives its period to 1e-8, and a 300 s run started off it
+    (1e-3 rad on a ball) ends on it: the run's Poincaré return, refined, has its period to
+    1e-8 — it is stable, as its multipliers say."""
+    case, found = near_hopf
+    cycle = max(found.cycles, key=lambda c: c.period)
+    collocated = continue_cycle(
+        case,
+        "operation.speed",
+        np.array(cycle.state),
+        cycle.period,
+        to=100.0,
+        points=1,
+        method="collocation",
+    )
+    assert collocated.status.name == "successful"
+    assert collocated.periods[0] == pytest.approx(cycle.period, rel=1e-8)
+    start = np.array(cycle.state)
+    start[5] += 1e-3
+    run = simulate(case, 300.0, initial=start, profile=SpeedProfile.constant(99.8))
+    refined = refine_outcome(run)
+    assert refined is not None and refined.kind == "periodic"
+    assert refined.period == pytest.approx(cycle.period, rel=1e-8)
+
+
+def test_lattice_starts_keep_one_of_each_exchange() -> None:
+    """k angles per ball with k² ≥ the count asked for; of two identical balls only the
+    ordered placings: 4 starts asked, k = 2, three placings (both at one angle, or one at
+    each)."""
+    case = reference_case()
+    starts = lattice_starts(case, 4)
+    assert starts.shape == (3, 2 * case.layout.size)
+    assert np.all(np.diff(starts[:, 5:7], axis=1) >= 0)
+    assert np.all(starts[:, :5] == 0) and np.all(starts[:, 7:] == 0)
+    assert lattice_starts(case, 16).shape[0] == 10  # k = 4: 4 · 5 / 2
+
+
+def test_cycles_command_lists_the_ways(tmp_path) -> None:
+    """``cycles CASE --ways transients --json`` gives the contract with ``found_by``; bad
+    --ways, --nearby and --window values are refused with exit status 2."""
+    path = tmp_path / "planar.toml"
+    base = reference_case().with_overrides({"balancer.tilt": 0.0})
+    path.write_text(base.with_overrides({"operation.speed": 0.97 * base.critical_speed}).to_toml())
+    runner = CliRunner()
+    args = ["cycles", str(path), "--starts", "2"]
+    result = runner.invoke(app, [*args, "--ways", "transients", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    (cycle,) = data["cycles"]
+    assert cycle["found_by"] == ["transients"] and data["status"] == "successful"
+    for bad in (["--ways", "hopf,guess"], ["--nearby", "0.03,x"], ["--window", "1.5"]):
+        refused = runner.invoke(app, [*args, *bad])
+        assert refused.exit_code == 2, bad
+        assert bad[0] in refused.stderr
