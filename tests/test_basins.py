@@ -122,6 +122,24 @@ def test_basins_command(tmp_path) -> None:
     assert bad.exit_code == 2 and "--samples" in bad.stderr and "Traceback" not in bad.output
     lonely = runner.invoke(app, ["basins", case, "--grid", "operation.speed=100,300"])
     assert lonely.exit_code == 2 and "--out" in lonely.stderr
+    alone = runner.invoke(app, ["basins", case, "--samples", "5", "--plot", "p.png"])
+    assert alone.exit_code == 2 and "--grid" in alone.stderr
+
+
+def test_basins_grid_plots_p_balanced(tmp_path) -> None:
+    """``basins --grid … --plot``: P(balanced) against speed drawn from the store; a plot
+    path in a missing folder is refused before any run."""
+    runner = CliRunner()
+    case = str(reference_case_file())
+    args = ["basins", case, "--samples", "3", "--grid", "operation.speed=100,300", "--workers", "0"]
+    missing = tmp_path / "nowhere" / "p.png"
+    refused = runner.invoke(app, [*args, "--out", str(tmp_path / "a.zarr"), "--plot", str(missing)])
+    assert refused.exit_code == 2 and "does not exist" in refused.stderr
+    assert not (tmp_path / "a.zarr").exists()
+    figure = tmp_path / "p.png"
+    done = runner.invoke(app, [*args, "--out", str(tmp_path / "b.zarr"), "--plot", str(figure)])
+    assert done.exit_code == 0, done.output
+    assert figure.stat().st_size > 10_000
 
 
 def reference_case_file():

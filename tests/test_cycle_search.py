@@ -106,8 +106,10 @@ def test_cycles_command_lists_the_ways(tmp_path) -> None:
     path.write_text(base.with_overrides({"operation.speed": 0.97 * base.critical_speed}).to_toml())
     runner = CliRunner()
     args = ["cycles", str(path), "--starts", "2"]
-    result = runner.invoke(app, [*args, "--ways", "transients", "--json"])
+    figure = tmp_path / "floquet.svg"
+    result = runner.invoke(app, [*args, "--ways", "transients", "--json", "--plot", str(figure)])
     assert result.exit_code == 0, result.output
+    assert "<svg" in figure.read_text()
     data = json.loads(result.stdout)
     (cycle,) = data["cycles"]
     assert cycle["found_by"] == ["transients"] and data["status"] == "successful"

@@ -142,6 +142,9 @@ def test_report_renders_offline_in_headless_chromium(tmp_path) -> None:
             "fig-campbell",
             "fig-transient",
             "fig-orbit",
+            "fig-cycles",
+            "fig-floquet",
+            "fig-basins",
             "fig-balls",
             "fig-3d",
         ):

@@ -376,8 +376,9 @@ def _no_steady_states(case: Case, options: SearchOptions) -> EquilibriumSet:
         equilibria=(),
         status=RESULTS.time_periodic,
         message=(
-            f"{RESULTS.time_periodic.value}; layout {case.layout.key}: run `simulate` to see "
-            "the motion (periodic steady states are a later analysis)"
+            f"{RESULTS.time_periodic.value}; layout {case.layout.key}: its periodic steady "
+            "states are `steady`'s (ballbalancer.transient.steady_states), its motion "
+            "`simulate`'s"
         ),
         n_starts=0,
         n_converged=0,

@@ -24,6 +24,7 @@ from ._equilibria import equilibria
 from ._report import demo, report
 from ._response import response_command
 from ._simulate import simulate
+from ._steady import steady
 from ._sweep import sweep
 
 __all__ = ["app", "main"]
@@ -63,6 +64,7 @@ app.command("continue")(continue_command)
 app.command("sweep")(sweep)
 app.command("basins")(basins)
 app.command("cycles")(cycles)
+app.command("steady")(steady)
 app.command("campbell")(campbell_command)
 app.command("response")(response_command)
 app.command("report")(report)

@@ -19,6 +19,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
+    check_output_file,
     fail,
     first_use,
     load_case_or_exit,
@@ -99,6 +100,10 @@ def basins(
     overrides: SetOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     units: SpeedUnitsOption = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="With a one-axis --grid: P(balanced) against it (PNG, SVG)."),
+    ] = None,
 ) -> None:
     """Estimate P(balanced): the fraction of runs from random ball positions that end
     balanced, with its confidence interval; one point, or a grid (Dask, resumable)."""
@@ -112,9 +117,14 @@ def basins(
     if grid:
         if out is None:
             fail("--grid needs --out PATH.zarr (the store that a --resume continues)")
+        if plot is not None and len(grid) != 1:
+            fail(f"--plot: P(balanced) is drawn against one --grid axis, not {len(grid)}")
+        check_output_file(plot, "--plot")
         shown = speed_units(units, case)
-        _basin_sweep(loaded, grid, out, options, resume, workers, scheduler, shown)
+        _basin_sweep(loaded, grid, out, options, resume, workers, scheduler, shown, plot)
         return
+    if plot is not None:
+        fail("--plot goes with a one-axis --grid (P(balanced) against it)")
     if out is not None or resume or scheduler is not None:
         fail("--out, --resume and --scheduler go with --grid; one point prints its result")
     console = wide_console()
@@ -155,6 +165,7 @@ def _basin_sweep(
     workers: int | None,
     scheduler: str | None,
     units: str,
+    plot: Path | None,
 ) -> None:
     """The basins of a grid into the store ``out``, and P(balanced) along one axis (a
     speed axis in ``units``)."""
@@ -185,3 +196,8 @@ def _basin_sweep(
                 f"{int(data.periodic_runs[k])}",
             )
         wide_console().print(table)
+        if plot is not None:
+            from ..plot import plot_p_balanced
+
+            scale = 1 / SPEED_UNITS[units] if speedy else 1.0
+            plot_p_balanced(data, scale=scale, unit=units if speedy else axis.units).savefig(plot)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -15,6 +16,7 @@ from ..case import Case, CaseError
 from ._common import (
     CaseArgument,
     SetOption,
+    check_output_file,
     fail,
     first_use,
     load_case_or_exit,
@@ -63,6 +65,14 @@ def cycles(
         typer.Option("--points", help="Most cycles per branch (20 with --param, else 60)."),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+    plot: Annotated[
+        Path | None,
+        typer.Option(
+            "--plot",
+            help="Write the figure (PNG, SVG): the Floquet multipliers, or with --param the "
+            "bifurcation diagram with the cycle branches.",
+        ),
+    ] = None,
 ) -> None:
     """List every periodic orbit (limit cycle) at the case's own parameters, stable and
     unstable: period, Floquet multipliers and stability, whirl, each ball's drift rate,
@@ -74,6 +84,7 @@ def cycles(
     from ..transient import cycles_at
 
     loaded = load_case_or_exit(case, overrides)
+    check_output_file(plot, "--plot")
     ranged = param is not None or start is not None or stop is not None
     if points is None:
         points = 20 if ranged else 60
@@ -82,7 +93,7 @@ def cycles(
     if ranged:
         if param is None or start is None or stop is None:
             fail("--param, --from and --to go together (the range whose Hopf points to follow)")
-        _hopf_branches(loaded, param, start, stop, points, as_json)
+        _hopf_branches(loaded, param, start, stop, points, as_json, plot)
         return
     if not 1 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 1 to 10000")
@@ -106,6 +117,12 @@ def cycles(
                 )
         except (CaseError, ValueError) as exc:
             fail(str(exc))
+    if plot is not None:
+        from ..plot import plot_floquet
+
+        labels = [f"T = {c.period:.6g} s ({c.stability})" for c in found.cycles]
+        multipliers = [np.asarray(c.multipliers) for c in found.cycles]
+        plot_floquet(multipliers, labels=labels).savefig(plot)
     if as_json:
         typer.echo(json.dumps(found.to_dict(), indent=1))
         return
@@ -158,7 +175,13 @@ def _shares(text: str) -> tuple[float, ...]:
 
 
 def _hopf_branches(
-    loaded: Case, param: str, start: str, stop: str, points: int, as_json: bool
+    loaded: Case,
+    param: str,
+    start: str,
+    stop: str,
+    points: int,
+    as_json: bool,
+    plot: Path | None,
 ) -> None:
     """``cycles --param``: the equilibria's continuation over the range, then the cycle
     branch of each Hopf point (:func:`~ballbalancer.transient.hopf_cycle_branch`)."""
@@ -174,6 +197,10 @@ def _hopf_branches(
         branches = [hopf_cycle_branch(loaded, param, h, points=points, growth=1.5) for h in hopfs]
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    if plot is not None:
+        from ..plot import plot_cycle_branches
+
+        plot_cycle_branches(found, branches).savefig(plot)
     ok = all(b.status.success for b in branches)
     message = f"{len(hopfs)} Hopf points in {param} = {low:.6g} … {high:.6g}"
     if as_json:

@@ -23,6 +23,10 @@ if TYPE_CHECKING:
     from ..transient import Trajectory
 
 __all__ = [
+    "MARGINAL_COLOUR",
+    "STABLE_COLOUR",
+    "UNSTABLE_COLOUR",
+    "new_axes",
     "plot_ball_positions",
     "plot_bifurcation",
     "plot_campbell",
@@ -33,14 +37,15 @@ __all__ = [
     "plot_time_history",
 ]
 
-_STABLE = "#1f77b4"
-_UNSTABLE = "#d62728"
-_MARGINAL = "#ff7f0e"
+STABLE_COLOUR = "#1f77b4"
+UNSTABLE_COLOUR = "#d62728"
+MARGINAL_COLOUR = "#ff7f0e"
 
 
-def _axes(
+def new_axes(
     ax: Axes | None, size: tuple[float, float] = (6.4, 4.2), **kw: Any
 ) -> tuple[Figure, Axes]:
+    """``ax`` and its figure, or a new figure of ``size`` (inches) with one subplot."""
     if ax is not None:
         return ax.figure, ax  # type: ignore[return-value]
     fig = Figure(figsize=size, layout="constrained")
@@ -53,7 +58,7 @@ def plot_response(
     """Steady whirl vs speed with the balancer (least-vibrating stable state) and without
     (the rotor alone, closed form), and the suppression ratio on a second axis; speeds
     divided by ``scale`` and labelled in ``unit``."""
-    fig, ax = _axes(ax)
+    fig, ax = new_axes(ax)
     speed = curve["operation_speed"].values / scale
     ax.semilogy(
         speed,
@@ -63,14 +68,18 @@ def plot_response(
         label="rotor alone",
     )
     ax.semilogy(
-        speed, curve.best_whirl.values * 1e6, color=_STABLE, lw=2, label="with ABB, stable state"
+        speed,
+        curve.best_whirl.values * 1e6,
+        color=STABLE_COLOUR,
+        lw=2,
+        label="with ABB, stable state",
     )
     if "friction_worst_whirl" in curve:  # rolling friction: a band, not a point
         ax.fill_between(
             speed,
             np.maximum(curve.friction_best_whirl.values, 1e-12) * 1e6,
             curve.friction_worst_whirl.values * 1e6,
-            color=_STABLE,
+            color=STABLE_COLOUR,
             alpha=0.2,
             label="with friction: the balls rest anywhere in the band",
         )
@@ -90,12 +99,12 @@ def plot_bifurcation(
 ) -> Figure:
     """Bifurcation diagram: whirl radius (or ``quantity="tilt"``) along every branch, stable
     solid, unstable dashed; folds ▲, Hopf points ●, branch points ◆."""
-    fig, ax = _axes(ax)
+    fig, ax = new_axes(ax)
     scale, label = (1e6, "whirl radius [µm]") if quantity == "whirl" else (1e3, "tilt [mrad]")
     for branch in branches.branches:
         values = (branch.whirl_radius if quantity == "whirl" else branch.tilt) * scale
         stable = np.array([s == "stable" for s in branch.stability])
-        for mask, style, colour in ((stable, "-", _STABLE), (~stable, "--", _UNSTABLE)):
+        for mask, style, colour in ((stable, "-", STABLE_COLOUR), (~stable, "--", UNSTABLE_COLOUR)):
             shown = np.where(mask, values, np.nan)
             ax.plot(branch.parameter, shown, ls=style, color=colour, lw=1.6)
     markers = {"fold": ("^", "k"), "hopf": ("o", "#9467bd"), "branch_point": ("D", "#8c564b")}
@@ -116,8 +125,8 @@ def plot_bifurcation(
                 color=colour,
                 label=kind.replace("_", " "),
             )
-    ax.plot([], [], "-", color=_STABLE, label="stable")
-    ax.plot([], [], "--", color=_UNSTABLE, label="unstable")
+    ax.plot([], [], "-", color=STABLE_COLOUR, label="stable")
+    ax.plot([], [], "--", color=UNSTABLE_COLOUR, label="unstable")
     ax.set_yscale("log")
     unit = "rad/s" if branches.parameter == "operation.speed" else "SI"
     ax.set_xlabel(f"{branches.parameter} [{unit}]")
@@ -133,7 +142,7 @@ def plot_stability_map(
 ) -> Figure:
     """A two-parameter map of ``field`` (default: least stable whirl) with the boundary of the
     region where a stable balanced state exists."""
-    fig, ax = _axes(ax)
+    fig, ax = new_axes(ax)
     y_dim, x_dim = data[field].dims
     values = data[field].values
     scale = 1e6 if data[field].attrs.get("units") == "m" else 1.0
@@ -167,12 +176,12 @@ def plot_time_history(run: Trajectory, axes: np.ndarray | None = None) -> Figure
         fig = axes[0].figure
     q = run.states
     n = run.n_balls
-    axes[0].plot(run.times, np.hypot(q[:, 0], q[:, 1]) * 1e6, color=_STABLE)
+    axes[0].plot(run.times, np.hypot(q[:, 0], q[:, 1]) * 1e6, color=STABLE_COLOUR)
     axes[0].set_ylabel("whirl [µm]")
     axes[1].plot(
         run.times,
         np.arccos(np.clip(np.cos(q[:, 3]) * np.cos(q[:, 4]), -1, 1)) * 1e3,
-        color=_UNSTABLE,
+        color=UNSTABLE_COLOUR,
     )
     axes[1].set_ylabel("tilt [mrad]")
     axes[2].plot(run.times, q[:, 2] * 1e6, color="0.3")
@@ -227,10 +236,12 @@ def plot_run_up(
 
 def plot_orbit(run: Trajectory, ax: Axes | None = None) -> Figure:
     """The centre C's orbit in the fixed frame (X, Y), in µm."""
-    fig, ax = _axes(ax, (5.0, 5.0))
+    fig, ax = new_axes(ax, (5.0, 5.0))
     data = run.to_xarray()
-    ax.plot(data.X.values * 1e6, data.Y.values * 1e6, lw=0.6, color=_STABLE)
-    ax.plot(data.X.values[-1] * 1e6, data.Y.values[-1] * 1e6, "o", color=_UNSTABLE, label="end")
+    ax.plot(data.X.values * 1e6, data.Y.values * 1e6, lw=0.6, color=STABLE_COLOUR)
+    ax.plot(
+        data.X.values[-1] * 1e6, data.Y.values[-1] * 1e6, "o", color=UNSTABLE_COLOUR, label="end"
+    )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("X [µm]")
     ax.set_ylabel("Y [µm]")
@@ -243,8 +254,10 @@ def plot_orbit(run: Trajectory, ax: Axes | None = None) -> Figure:
 def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Figure:
     """Balls on the track (polar, angle β_i from the track axis x'''); touching balls (a contact
     equilibrium) joined by a bar labelled with their normal force."""
-    fig, ax = _axes(ax, (4.5, 4.5), projection="polar")
-    colour = {"stable": _STABLE, "unstable": _UNSTABLE}.get(equilibrium.stability.label, _MARGINAL)
+    fig, ax = new_axes(ax, (4.5, 4.5), projection="polar")
+    colour = {"stable": STABLE_COLOUR, "unstable": UNSTABLE_COLOUR}.get(
+        equilibrium.stability.label, MARGINAL_COLOUR
+    )
     planes = equilibrium.by_plane(np.asarray(equilibrium.beta))
     for j, betas in enumerate(planes, start=1):  # several planes: plane j on the ring r = j
         ax.plot(np.linspace(0, 2 * math.pi, 200), np.full(200, j), color="0.6", lw=1)
@@ -274,7 +287,7 @@ def plot_campbell(
     """Natural frequencies (fixed frame) against speed: forward whirl ▲, backward ▼, axial
     ■, ball modes grey; the 1X line and the critical speeds.  Speeds and frequencies are
     divided by ``scale`` and labelled in ``unit``."""
-    fig, ax = _axes(ax)
+    fig, ax = new_axes(ax)
     speeds = diagram.speeds / scale
     grid = np.broadcast_to(speeds[:, None], diagram.frequency.shape)
     ball = diagram.kind == 3  # KINDS.index("ball")
@@ -289,7 +302,7 @@ def plot_campbell(
         ax.plot(grid[ball], diagram.frequency[ball] / scale, ".", color="0.6", ms=2, label="balls")
     ax.plot(speeds, speeds, "k--", lw=0.8, label="1X")
     for value, kind in diagram.critical_speeds:
-        ax.axvline(value / scale, color=_UNSTABLE, lw=0.6)
+        ax.axvline(value / scale, color=UNSTABLE_COLOUR, lw=0.6)
         ax.annotate(f"{kind} {value / scale:.4g}", (value / scale, 0), fontsize=7, rotation=90)
     rotor_values = diagram.frequency[~ball & np.isfinite(diagram.frequency)]
     top = max(float(rotor_values.max(initial=0.0)) / scale, float(speeds.max(initial=0.0)))

@@ -3,8 +3,10 @@
 Everything is inlined — figures as SVG, the 3D view with the plotly.js bundle, styles — and
 the page makes no network request.  Sections: the case with units, the equations (the
 paper's Appendix 13a–f rendered by matplotlib's mathtext), the errata, every equilibrium
-with stability and d_i, the response curve, the bifurcation diagram, a run-up transient,
-the ball positions and the 3D view of the geometric characteristic.
+with stability and d_i, the response curve, the bifurcation diagram, the Campbell diagram,
+a run-up transient and what it ends on, the cycle branches born at the Hopf points with
+their Floquet multipliers, P(balanced) against speed, the ball positions and the 3D view of
+the geometric characteristic.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from ..plot import (
     plot_time_history,
 )
 from ..transient import IntegratorOptions, SpeedProfile, simulate
+from ._periodic import basins_section, cycles_section, outcome_section
 
 __all__ = ["REPORT_STEPS", "build_report", "equilibria_table"]
 
@@ -50,7 +53,9 @@ REPORT_STEPS = (
     "response curve",
     "continuation",
     "Campbell diagram",
+    "cycle branches",
     "run-up transient",
+    "probability of balancing",
     "3D view",
     "writing",
 )
@@ -233,10 +238,18 @@ def build_report(
     speeds = np.linspace(0.3 * omega_c, 5.0 * omega_c, 40)
     diagrams = [campbell(case, speeds, state) for state in ("rotor", "balanced")]
 
+    step("cycle branches")
+    cycles = cycles_section(case, branches, _svg)
+
     step("run-up transient")
     # a motor drives its own run-up (from drive.start_speed); otherwise a 10 s ramp
     ramp = None if case.motor else SpeedProfile.ramp(0.3 * omega_c, case.operation.speed, 10.0)
     run = simulate(case, 30.0, profile=ramp, samples=1501, options=IntegratorOptions(rtol=1e-8))
+
+    ends = outcome_section(run, _svg)
+
+    step("probability of balancing")
+    basins = basins_section(case, _svg)
 
     step("3D view")
     shown = stable if stable is not None else (found.equilibria[0] if found.equilibria else None)
@@ -292,6 +305,11 @@ rotor alone and about the balanced state; critical speeds where a forward mode m
 {html.escape(run.message)}.</p>
 <div class="figure" id="fig-transient">{_svg(plot_time_history(run))}</div>
 <div class="figure" id="fig-orbit">{_svg(plot_orbit(run))}</div>
+{ends}
+<h2>Periodic orbits</h2><p>The cycles born at the Hopf points of the continuation, by
+collocation, with their Floquet multipliers (stable: all but the trivial one inside the unit
+circle).</p>{cycles}
+<h2>Probability of balancing</h2>{basins}
 <h2>Geometric characteristic (3D)</h2><p>At the stable equilibrium: the perpendicular from
 each ball to the spin axis meets the track's central axis (d_i = 0, Eqs. 28–33). Drag to
 rotate, scroll to zoom.</p><div class="figure" id="fig-3d">{view_html}</div>

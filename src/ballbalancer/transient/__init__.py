@@ -24,6 +24,7 @@ from ._cycles import find_cycles as find_cycles
 from ._cycles import lattice_starts as lattice_starts
 from ._extend import simulate_until_settled as simulate_until_settled
 from ._orbit import OrbitFlow as OrbitFlow
+from ._orbit import OrbitMeasures as OrbitMeasures
 from ._orbit import PeriodicOrbit as PeriodicOrbit
 from ._orbit import measure_orbit as measure_orbit
 from ._orbit import section_returns as section_returns
@@ -36,5 +37,11 @@ from ._setup import default_ball_angles as default_ball_angles
 from ._setup import initial_state as initial_state
 from ._setup import state_scales as state_scales
 from ._simulate import simulate as simulate
+from ._steady import SteadyBranch as SteadyBranch
+from ._steady import SteadySet as SteadySet
+from ._steady import SteadyState as SteadyState
+from ._steady import autonomous_counterpart as autonomous_counterpart
+from ._steady import continue_steady as continue_steady
+from ._steady import steady_states as steady_states
 from ._trajectory import IntegratorOptions as IntegratorOptions
 from ._trajectory import Trajectory as Trajectory

@@ -1,0 +1,123 @@
+"""``ballbalancer steady``: the periodic steady states of a time-periodic case."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from ..case import CaseError
+from ._common import (
+    CaseArgument,
+    SetOption,
+    check_output_file,
+    fail,
+    first_use,
+    load_case_or_exit,
+    model_words,
+    step_bar,
+    wide_console,
+)
+from ._values import parse_parameter_value
+
+__all__ = ["steady"]
+
+
+def steady(
+    case: CaseArgument,
+    starts: Annotated[
+        int, typer.Option("--starts", help="Runs from a lattice of ball positions (0: none).")
+    ] = 16,
+    relax: Annotated[
+        int, typer.Option("--relax", help="Forcing periods each run goes before shooting.")
+    ] = 200,
+    to: Annotated[
+        str | None,
+        typer.Option("--to", help="Continue every steady state in speed to this (rad/s or rpm)."),
+    ] = None,
+    points: Annotated[int, typer.Option("--points", help="With --to: speeds per branch.")] = 20,
+    overrides: SetOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Write the Floquet multipliers' figure (PNG, SVG)."),
+    ] = None,
+) -> None:
+    """The periodic steady states of a time-periodic case (anisotropic bearings, transverse
+    gravity) — the role of `equilibria` for them: shooting on the forcing period 2π/ω from
+    the equilibria of the autonomous counterpart and from lattice runs, with Floquet
+    multipliers and stability; with --to, each continued in speed."""
+    from ..transient import continue_steady, steady_states
+
+    loaded = load_case_or_exit(case, overrides)
+    check_output_file(plot, "--plot")
+    if not 0 <= starts <= 10_000:
+        fail(f"--starts {starts}: must be a whole number from 0 to 10000")
+    if not 1 <= relax <= 100_000:
+        fail(f"--relax {relax}: must be a whole number of periods from 1 to 100000")
+    if not 2 <= points <= 1000:
+        fail(f"--points {points}: must be a whole number from 2 to 1000")
+    try:
+        target = None if to is None else parse_parameter_value("operation.speed", to, "--to")
+    except (CaseError, ValueError) as exc:
+        fail(str(exc))
+    if target is not None and not target > 0:
+        fail(f"--to {to!r}: must be a speed > 0")
+    with step_bar("steady") as bar:
+        task = bar.add_task("starting", total=None)
+        try:
+            with first_use(loaded, "cycles"):
+                found = steady_states(
+                    loaded,
+                    starts=starts,
+                    relax=relax,
+                    progress=lambda line: bar.update(task, description=line),
+                )
+        except ValueError as exc:
+            fail(str(exc))
+        branches = []
+        if target is not None:
+            for k, state in enumerate(found.states, start=1):
+                bar.update(task, description=f"continuing steady state {k} in speed")
+                branches.append(continue_steady(loaded, state.state, to=target, points=points))
+    if plot is not None:
+        from ..plot import plot_floquet
+
+        labels = [f"#{k} ({s.stability})" for k, s in enumerate(found.states, start=1)]
+        plot_floquet([s.multipliers for s in found.states], labels=labels).savefig(plot)
+    if as_json:
+        data = found.to_dict()
+        if target is not None:
+            for entry, branch in zip(data["steady_states"], branches, strict=True):
+                entry["branch"] = {
+                    "speeds": branch.speeds.tolist(),
+                    "max_whirl": branch.max_whirl.tolist(),
+                    "stability": list(branch.stability),
+                    "status": branch.status.name,
+                    "message": branch.message,
+                }
+        typer.echo(json.dumps(data, indent=1))
+        return
+    table = Table(title=f"Periodic steady states ({model_words(loaded)})")
+    for name in ("#", "stability", "largest |μ|", "max whirl [µm]", "mean whirl [µm]", "from"):
+        table.add_column(escape(name))
+    for k, state in enumerate(found.states, start=1):
+        table.add_row(
+            str(k),
+            state.stability,
+            f"{np.abs(state.multipliers).max():.6g}",
+            f"{state.max_whirl * 1e6:.4g}",
+            f"{state.mean_whirl * 1e6:.4g}",
+            escape(state.source),
+        )
+    console = wide_console()
+    console.print(table)
+    for k, branch in enumerate(branches, start=1):
+        stable = sum(label == "stable" for label in branch.stability)
+        console.print(f"#{k} in speed: {branch.message}; stable at {stable} of them")
+    console.print(f"status: {found.status.name} — {found.message}", highlight=False)

@@ -1,0 +1,109 @@
+"""The report's sections on periodic motion: the cycle branches born at the Hopf points of
+the continuation, what the run-up ends on, and the probability of balancing against
+speed."""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from ..analysis import BranchSet
+from ..case import Case
+from ..plot import plot_cycle, plot_cycle_branches, plot_floquet, plot_p_balanced, plot_poincare
+from ..transient import (
+    BasinOptions,
+    CycleBranch,
+    Trajectory,
+    basin_estimate,
+    hopf_cycle_branch,
+    measure_orbit,
+    refine_outcome,
+    shoot_orbit,
+)
+
+__all__ = ["basins_section", "cycles_section", "outcome_section"]
+
+#: Cycles per Hopf branch in the report (from ε = 1e-3, doubling).
+_CYCLES = 8
+#: P(balanced): speeds from 0.5 to 3 ω_c, runs per speed.
+_SPEEDS = 12
+_SAMPLES = 16
+
+
+def cycles_section(case: Case, branches: BranchSet, svg: Callable[[Figure], str]) -> str:
+    """The cycle branch of every Hopf point of ``branches`` on the bifurcation diagram,
+    and the Floquet multipliers of each branch's last cycle."""
+    hopfs = [b for b in branches.bifurcations if b.type == "hopf"]
+    if not hopfs:
+        return "<p>No Hopf point in the range: no cycle branch is born there.</p>"
+    cycles: list[CycleBranch] = [
+        hopf_cycle_branch(case, branches.parameter, h, points=_CYCLES, first=1e-3, growth=2.0)
+        for h in hopfs
+    ]
+    items = "".join(
+        f"<li>From the {h.criticality} Hopf point at ω = {h.parameter:.8g} rad/s "
+        f"(ω_H = {h.frequency:.6g} rad/s, l₁ = {h.lyapunov:.3g}): "
+        f"{html.escape(c.message)}; {sum(s == 'stable' for s in c.stability)} of "
+        f"{len(c)} cycles stable</li>"
+        for h, c in zip(hopfs, cycles, strict=True)
+    )
+    last = [c.multipliers[-1] for c in cycles if len(c)]
+    labels = [f"ω = {c.values[-1]:.6g} rad/s, T = {c.periods[-1]:.4g} s" for c in cycles if len(c)]
+    floquet = svg(plot_floquet(last, labels=labels)) if last else ""
+    return (
+        f"<ul>{items}</ul>"
+        f'<div class="figure" id="fig-cycles">{svg(plot_cycle_branches(branches, cycles))}</div>'
+        f'<div class="figure" id="fig-floquet">{floquet}</div>'
+    )
+
+
+def outcome_section(run: Trajectory, svg: Callable[[Figure], str]) -> str:
+    """What the run-up ended on (its outcome, a periodic one refined by shooting), with the
+    orbit over one period and the run's Poincaré section when it is periodic."""
+    outcome = run.outcome
+    if outcome is None:
+        return "<p>The run has no outcome (it did not succeed).</p>"
+    refined = refine_outcome(run) if outcome.kind == "periodic" else outcome
+    refined = refined or outcome
+    words = f"<p>The run-up ends {html.escape(refined.kind.replace('_', ' '))}: " + (
+        f"{html.escape(refined.message)}.</p>"
+    )
+    if refined.kind != "periodic" or refined.state is None:
+        return words
+    case = run.case.with_overrides({"operation.speed": float(run.omega[-1])})
+    orbit = shoot_orbit(case, np.array(refined.state), refined.period)
+    if orbit is None:
+        return words
+    return (
+        words
+        + f'<div class="figure" id="fig-cycle">{svg(plot_cycle(measure_orbit(case, orbit)))}</div>'
+        + f'<div class="figure" id="fig-poincare">{svg(plot_poincare(run))}</div>'
+    )
+
+
+def basins_section(case: Case, svg: Callable[[Figure], str]) -> str:
+    """P(balanced) against speed, 0.5 … 3 ω_c: :data:`_SAMPLES` runs from random ball
+    positions at each of :data:`_SPEEDS` speeds (the same draws at every speed)."""
+    speeds = np.linspace(0.5, 3.0, _SPEEDS) * case.critical_speed
+    options = BasinOptions(samples=_SAMPLES)
+    rows = []
+    for speed in speeds:
+        estimate = basin_estimate(case.with_overrides({"operation.speed": float(speed)}), options)
+        rows.append((estimate.p_balanced, *estimate.interval))
+    values = np.array(rows)
+    data = xr.Dataset(
+        {
+            name: ("operation_speed", values[:, k])
+            for k, name in enumerate(("p_balanced", "p_low", "p_high"))
+        },
+        coords={"operation_speed": speeds},
+    )
+    return (
+        f"<p>{_SAMPLES} runs from random ball positions at each speed, each until it rests "
+        "or repeats; Wilson's 95 % interval.</p>"
+        f'<div class="figure" id="fig-basins">{svg(plot_p_balanced(data))}</div>'
+    )
