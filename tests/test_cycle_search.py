@@ -5,9 +5,13 @@ continued to it.
 
 The reference rotor at 99.8 rad/s, just below its supercritical Hopf point (99.895 rad/s):
 every lattice run ends on an orbit where both balls circulate (period 3.18 s), which the
-transients of 96.8 and 102.8 rad/s also reach, continued to 99.8 rad/s; the small stable
-oscillation of the balls born at the Hopf point (period 6.79 s, no drift) is reached by
-none of the lattice runs, only along its branch.
+transients of 96.8 rad/s also reach, continued to 99.8 rad/s; the small stable oscillation
+of the balls born at the Hopf point (period 6.79 s, no drift) is reached by none of the
+lattice runs, only along its branch.
+
+At 102 rad/s the circulating orbit is unstable (it lost its stability at a pitchfork of
+cycles at 101.07 rad/s, where the two balls stop moving alike): no run ends on it, and only
+the cycle that the runs at 98.94 rad/s end on, continued to 102 rad/s, finds it.
 """
 
 from __future__ import annotations
@@ -37,19 +41,15 @@ def near_hopf():
 
 
 def test_three_ways_find_both_cycles(near_hopf) -> None:
-    """Two cycles: the circulating one (by the transients and from both nearby speeds) and
-    the Hopf oscillation (by its branch only); each has one multiplier 1 to 1e-8 and is
+    """Two cycles: the circulating one (by the transients and from the lower nearby speed)
+    and the Hopf oscillation (by its branch only); each has one multiplier 1 to 1e-8 and is
     stable; the ball drift rates tell circulating from oscillating balls."""
     _, found = near_hopf
     assert found.status.name == "successful", found.message
     assert len(found.cycles) == 2
     circulating, oscillating = sorted(found.cycles, key=lambda c: c.period)
     how = dict(zip((c.period for c in found.cycles), found.found_by, strict=True))
-    assert set(how[circulating.period]) == {
-        "transients",
-        "nearby 96.806 rad/s",
-        "nearby 102.794 rad/s",
-    }
+    assert set(how[circulating.period]) == {"transients", "nearby 96.806 rad/s"}
     assert how[oscillating.period] == ("hopf 99.895179 rad/s",)
     for cycle in found.cycles:
         assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
@@ -86,16 +86,55 @@ def test_the_hopf_cycle_agrees_with_collocation_and_a_long_transient(near_hopf) 
     assert refined.period == pytest.approx(cycle.period, rel=1e-8)
 
 
+@pytest.fixture(scope="module")
+def past_the_pitchfork():
+    case = reference_case().with_overrides({"operation.speed": 102.0})
+    return case, cycles_at(case, starts=4, window=0.0)
+
+
+def test_an_unstable_cycle_is_found_from_a_nearby_speed(past_the_pitchfork) -> None:
+    """The one cycle at 102 rad/s is unstable (a multiplier 1.91 > 1), found only by
+    continuing the cycle of 98.94 rad/s; one multiplier is 1 to 1e-8."""
+    _, found = past_the_pitchfork
+    (cycle,) = found.cycles
+    assert found.found_by == (("nearby 98.94 rad/s",),)
+    assert cycle.stability == "unstable"
+    assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
+    assert abs(cycle.multipliers[0]) == pytest.approx(1.9106, rel=1e-3)
+
+
+def test_a_run_started_near_the_unstable_cycle_leaves_it(past_the_pitchfork) -> None:
+    """Independent check of its stability: a run from the cycle with ball 2 moved by
+    1e-7 rad parts from a run from the cycle itself by the monodromy's growth, ten
+    periods later (|Φ¹⁰δ| / |δ| = 650 for the multiplier 1.91), to 1 %."""
+    from ballbalancer.transient import OrbitFlow
+
+    case, found = past_the_pitchfork
+    (cycle,) = found.cycles
+    flow = OrbitFlow(case)
+    start = np.array(cycle.state)
+    push = np.zeros(len(start))
+    push[6] = 1e-7
+    on = flow.end(start, 10 * cycle.period)
+    off = flow.end(start + push, 10 * cycle.period)
+    monodromy = flow.variational(start, cycle.period)[1]
+    predicted = np.linalg.matrix_power(monodromy, 10) @ push
+    apart = (off - on) / flow.scale
+    assert np.linalg.norm(apart) / np.linalg.norm(push / flow.scale) > 100
+    np.testing.assert_allclose(
+        np.linalg.norm(apart), np.linalg.norm(predicted / flow.scale), rtol=1e-2
+    )
+
+
 def test_lattice_starts_keep_one_of_each_exchange() -> None:
-    """k angles per ball with k² ≥ the count asked for; of two identical balls only the
-    ordered placings: 4 starts asked, k = 2, three placings (both at one angle, or one at
-    each)."""
+    """k angles per track with C(k, 2) ≥ the count asked for; of two identical balls only
+    the placings in increasing order, never on one spot: 4 asked, k = 4, six placings."""
     case = reference_case()
     starts = lattice_starts(case, 4)
-    assert starts.shape == (3, 2 * case.layout.size)
-    assert np.all(np.diff(starts[:, 5:7], axis=1) >= 0)
+    assert starts.shape == (6, 2 * case.layout.size)
+    assert np.all(np.diff(starts[:, 5:7], axis=1) > 0)
     assert np.all(starts[:, :5] == 0) and np.all(starts[:, 7:] == 0)
-    assert lattice_starts(case, 16).shape[0] == 10  # k = 4: 4 · 5 / 2
+    assert lattice_starts(case, 16).shape[0] == 21  # k = 7
 
 
 def test_cycles_command_lists_the_ways(tmp_path) -> None:
@@ -117,3 +156,28 @@ def test_cycles_command_lists_the_ways(tmp_path) -> None:
         refused = runner.invoke(app, [*args, *bad])
         assert refused.exit_code == 2, bad
         assert bad[0] in refused.stderr
+
+
+def test_the_circulating_branch_loses_stability_at_a_pitchfork(near_hopf) -> None:
+    """The circulating cycle of 99.8 rad/s continued by shooting to 102 rad/s: stable, then
+    unstable past a real multiplier through +1 at 101.07 rad/s where the speed goes on
+    rising — a branch point (pitchfork of cycles), not a fold; at 102 rad/s it is the
+    cycle the nearby speed found, to 1e-9 in period."""
+    case, found = near_hopf
+    circulating = min(found.cycles, key=lambda c: c.period)
+    branch = continue_cycle(
+        case,
+        "operation.speed",
+        np.array(circulating.state),
+        circulating.period,
+        to=102.0,
+        points=40,
+        step=1e-2,
+        land=True,
+    )
+    assert branch.status.name == "successful" and branch.values[-1] == pytest.approx(102.0)
+    assert branch.folds == ()
+    ((where, kind),) = branch.crossings
+    assert kind == "branch-point" and where == pytest.approx(101.07, abs=0.2)
+    assert branch.stability[0] == "stable" and branch.stability[-1] == "unstable"
+    assert branch.periods[-1] == pytest.approx(2.970683836, rel=1e-9)

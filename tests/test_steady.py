@@ -156,3 +156,20 @@ def test_steady_command(tmp_path, hanging) -> None:
     assert refused.exit_code == 2 and "autonomous" in refused.stderr
     pointed = runner.invoke(app, ["equilibria", str(path), "--json"])
     assert "steady" in json.loads(pointed.stdout)["message"]
+
+
+def test_a_run_of_the_hanging_rotor_ends_on_its_steady_state(hanging) -> None:
+    """``simulate`` of a time-periodic case names its outcome: a 1200 s run from rest (the
+    damping is light, ζ = 0.01) ends ``periodic`` on the steady state, of the forcing
+    period 2π/ω, stable; refined, with the steady state's mean whirl to 1e-6."""
+    from ballbalancer.transient import refine_outcome
+
+    (state,) = steady_states(hanging, starts=0).states
+    run = simulate(hanging, 1200.0, samples=6001)
+    assert run.outcome is not None and run.outcome.kind == "periodic", run.outcome
+    assert run.outcome.period == pytest.approx(2 * math.pi / hanging.operation.speed)
+    assert run.outcome.stability == "stable"
+    refined = refine_outcome(run)
+    assert refined is not None and "forced" in refined.message
+    assert refined.mean_whirl == pytest.approx(state.mean_whirl, rel=1e-6)
+    assert json.loads(json.dumps(refined.to_dict()))["kind"] == "periodic"

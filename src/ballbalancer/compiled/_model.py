@@ -377,15 +377,29 @@ class CompiledModel:
         return Integration(*result)
 
     def variational_flow(
-        self, y: np.ndarray, t_end: float, params: np.ndarray, steps: StepControl, phase_slot: int
+        self,
+        y: np.ndarray,
+        t_end: float,
+        params: np.ndarray,
+        steps: StepControl,
+        phase_slot: int,
+        phase0: float = 0.0,
     ) -> tuple[Integration, np.ndarray, np.ndarray]:
-        """y(t_end) and Φ(t_end) = ∂y(t_end)/∂y(0) at constant speed
-        (:func:`._variational.variational_flow`): the outcome, the end state, Φ."""
+        """y(t_end) and Φ(t_end) = ∂y(t_end)/∂y(0) at constant speed, the spin angle
+        starting at ``phase0`` (:func:`._variational.variational_flow`): the outcome, the
+        end state, Φ."""
         kernels = self._ready("cycles")
         state = np.array(y, dtype=float)
         phi = np.empty((len(state), len(state)))
         result = _variational.variational_flow(
-            kernels, state, float(t_end), _vec(params), int(phase_slot), _typed(steps), phi
+            kernels,
+            state,
+            float(t_end),
+            _vec(params),
+            int(phase_slot),
+            float(phase0),
+            _typed(steps),
+            phi,
         )
         return Integration(*result), state, phi
 

@@ -44,13 +44,13 @@ _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vec
 
 
 @jit(internal=True)
-def _augmented_rhs(kernels, t, z, local, phase_slot, omega, dz, work):
+def _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, dz, work):
     """dz/dt of z = (q, u, Φ); False if M(q) is not positive definite."""
     q, u, acc, mass, forcing, factor, jq, ju, column, solved = work
     size = q.shape[0]
     width = 2 * size
     if phase_slot >= 0:
-        local[phase_slot] = omega * t
+        local[phase_slot] = phase0 + omega * t
     for i in range(size):
         q[i] = z[i]
         u[i] = z[size + i]
@@ -77,8 +77,9 @@ def _augmented_rhs(kernels, t, z, local, phase_slot, omega, dz, work):
 
 
 @jit
-def variational_flow(kernels, y, t_end, p, phase_slot, steps, phi):
-    """Integrate y and Φ from (0, y, I) to t_end (see the module docstring): ``y`` is
+def variational_flow(kernels, y, t_end, p, phase_slot, phase0, steps, phi):
+    """Integrate y and Φ from (0, y, I) to t_end (see the module docstring), the spin
+    angle φ = ``phase0`` + ω t in a time-periodic layout: ``y`` is
     updated in place to y(t_end) and ``phi`` receives Φ(t_end).  ``steps`` is a
     :class:`StepControl` over z = (y, Φ) (its atol has 2s + 4s² entries).  Returns an
     :class:`Integration` (no samples, no settle event)."""
@@ -108,7 +109,7 @@ def variational_flow(kernels, y, t_end, p, phase_slot, steps, phi):
     scale, err5, err3 = np.empty(n), np.empty(n), np.empty(n)
     nfev, accepted, rejected = 0, 0, 0
     t = 0.0
-    if not _augmented_rhs(kernels, t, z, local, phase_slot, omega, f, work):
+    if not _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, f, work):
         return Integration(IntegratorStatus.SINGULAR_MASS_MATRIX, t, 0, nfev, 0, 0, -1.0)
     nfev += 1
     if steps.first_step > 0.0:
@@ -122,7 +123,7 @@ def variational_flow(kernels, y, t_end, p, phase_slot, steps, phi):
         h0 = min(h0, t_end)
         for i in range(n):
             work_z[i] = z[i] + h0 * f[i]
-        _augmented_rhs(kernels, h0, work_z, local, phase_slot, omega, f_new, work)
+        _augmented_rhs(kernels, h0, work_z, local, phase_slot, phase0, omega, f_new, work)
         nfev += 1
         for i in range(n):
             err5[i] = f_new[i] - f[i]
@@ -150,12 +151,22 @@ def variational_flow(kernels, y, t_end, p, phase_slot, steps, phi):
             for s in range(1, N_STAGES):
                 combine_stages(stages, TABLEAU_A[s], h, z, work_z)
                 if not _augmented_rhs(
-                    kernels, t + TABLEAU_C[s] * h, work_z, local, phase_slot, omega, stages[s], work
+                    kernels,
+                    t + TABLEAU_C[s] * h,
+                    work_z,
+                    local,
+                    phase_slot,
+                    phase0,
+                    omega,
+                    stages[s],
+                    work,
                 ):
                     status = IntegratorStatus.SINGULAR_MASS_MATRIX
                     return Integration(status, t, 0, nfev, accepted, rejected, -1.0)
             combine_stages(stages, TABLEAU_B, h, z, z_new)
-            if not _augmented_rhs(kernels, t_new, z_new, local, phase_slot, omega, f_new, work):
+            if not _augmented_rhs(
+                kernels, t_new, z_new, local, phase_slot, phase0, omega, f_new, work
+            ):
                 status = IntegratorStatus.SINGULAR_MASS_MATRIX
                 return Integration(status, t, 0, nfev, accepted, rejected, -1.0)
             nfev += N_STAGES

@@ -66,7 +66,9 @@ class CycleBranch(ReadOnlyArrays):
     ``periods`` T (s), ``max_whirl`` (m), ``states`` y(0) (rows), ``multipliers`` (rows,
     largest modulus first), ``stability`` labels; ``folds`` the μ where the branch turns,
     ``crossings`` (μ, kind) where a multiplier leaves or enters the unit circle
-    (``period-doubling`` at −1, ``neimark-sacker`` for a complex pair, ``fold`` at +1);
+    (``period-doubling`` at −1, ``neimark-sacker`` for a complex pair, ``fold`` at +1
+    where μ turns, ``branch-point`` at +1 where it goes on: a pitchfork of cycles, as where
+    identical balls stop moving alike);
     ``hopf`` the Hopf point; ``status`` and ``message``."""
 
     case: Case
@@ -301,6 +303,8 @@ def assemble_branch(
     crossings = []
     for k in range(1, len(rows)):
         kind = _crossing(multipliers[k - 1], multipliers[k])
+        if kind == "fold" and not any(k - 1 <= t <= k for t in turns):
+            kind = "branch-point"  # +1 with μ going on: a pitchfork (the balls' symmetry)
         if kind is not None:
             crossings.append((float(0.5 * (values[k - 1] + values[k])), kind))
     return CycleBranch(

@@ -83,17 +83,22 @@ def _invariants(orbit: Outcome) -> np.ndarray:
 
 
 def lattice_starts(case: Case, count: int) -> np.ndarray:
-    """Initial states with the rotor at rest at the origin and the balls on a lattice: k
-    angles per ball, 2π j/k + π/(3k) (off the symmetric placings), k the least with k^n ≥
-    ``count`` (n balls in all), and of the balls of one plane only the ordered placings
-    (exchanging two identical balls gives the same motion)."""
-    from itertools import combinations_with_replacement, product
+    """Initial states with the rotor at rest at the origin and the balls on a lattice of k
+    angles per track, 2π j/k + π/(3k) (off the symmetric placings): the balls of one plane
+    take distinct angles in increasing order (exchanging two identical balls gives the same
+    motion, and balls on one spot would stay together, a motion real balls cannot have),
+    k the least that gives ``count`` placings or more."""
+    from itertools import combinations, product
 
-    n = case.n_balls
-    k = max(2, math.ceil(count ** (1.0 / n) - 1e-9)) if n else 1
-    angles = 2 * math.pi * np.arange(k) / k + math.pi / (3 * k)
-    per_plane = [list(combinations_with_replacement(angles, p.balls)) for p in case.planes]
     base = initial_state(case)
+    n = case.n_balls
+    if n == 0:
+        return base[None, :]
+    k = max(2, *(plane.balls for plane in case.planes))
+    while math.prod(math.comb(k, p.balls) for p in case.planes) < count:
+        k += 1
+    angles = 2 * math.pi * np.arange(k) / k + math.pi / (3 * k)
+    per_plane = [list(combinations(angles, p.balls)) for p in case.planes]
     rows = []
     for choice in product(*per_plane):
         row = base.copy()

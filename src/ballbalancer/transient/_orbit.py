@@ -85,11 +85,17 @@ class OrbitFlow:
         return p
 
     def variational(
-        self, y0: np.ndarray, duration: float, mu: float | None = None
+        self, y0: np.ndarray, duration: float, mu: float | None = None, phase0: float = 0.0
     ) -> tuple[np.ndarray, np.ndarray]:
-        """y(duration) and Φ(duration) from y0; raises FloatingPointError if the flow fails."""
+        """y(duration) and Φ(duration) from y0 (a time-periodic layout's spin angle starting
+        at ``phase0``); raises FloatingPointError if the flow fails."""
         done, end, phi = self.model.variational_flow(
-            np.asarray(y0, dtype=float), duration, self._params(mu), self.steps, self.phase_slot
+            np.asarray(y0, dtype=float),
+            duration,
+            self._params(mu),
+            self.steps,
+            self.phase_slot,
+            phase0,
         )
         if done.status != IntegratorStatus.REACHED_END:
             raise FloatingPointError(f"the variational flow failed: {done.status.name}")

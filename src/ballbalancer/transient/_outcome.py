@@ -101,8 +101,10 @@ def run_outcome(run: Trajectory) -> Outcome:
     if not run.status.success:
         return Outcome("not_settled", "the integration did not succeed")
     if not _at_rest(run):
-        return _periodic(run) or Outcome(
-            "not_settled", "still moving, with no repeating Poincaré return"
+        return (
+            _periodic(run)
+            or _forced(run)
+            or Outcome("not_settled", "still moving, with no repeating Poincaré return")
         )
     case = run.case
     if case.layout.periodic:
@@ -182,6 +184,50 @@ def _periodic(run: Trajectory) -> Outcome | None:
     return Outcome("periodic", message, state=states[-1], period=period)
 
 
+def _forced(run: Trajectory) -> Outcome | None:
+    """A time-periodic layout's run at a constant final speed that has reached a periodic
+    steady state of the forcing period T = 2π/ω: its state advanced to the next spin angle
+    ≡ 0 (mod 2π), shooting from there converges (:func:`._orbit.shoot_orbit`), and the run
+    is on it (to 1e-3 of the state's scales)."""
+    from ._orbit import OrbitFlow
+
+    case = run.case
+    if not case.layout.periodic or run.driven or has_contact(case) or has_friction(case):
+        return None
+    speed = float(run.omega[-1])
+    if len(run.times) < 2 or not speed > 0 or np.ptp(run.omega[-len(run.omega) // 10 :]) > 0:
+        return None
+    at = case.with_overrides({"operation.speed": speed})
+    angle = math.fmod(run.profile.spin_angle(float(run.times[-1])), 2 * math.pi)
+    try:
+        start, _ = OrbitFlow(at).variational(
+            np.array(run.final_state), (2 * math.pi - angle) / speed, phase0=angle
+        )
+    except FloatingPointError:
+        return None
+    period = 2 * math.pi / speed
+    orbit = shoot_orbit(at, start, period)
+    if orbit is None:
+        return None
+    size = case.layout.size
+    gap = start - orbit.state
+    gap[5:size] -= 2 * math.pi * np.round(gap[5:size] / (2 * math.pi))
+    if np.abs(gap / state_scales(at, speed)).max() > 1e-3:
+        return None
+    message = (
+        f"on a {orbit.stability} periodic steady state of the forcing period {period:.8g} s "
+        f"(shooting; largest Floquet multiplier {np.abs(orbit.multipliers).max():.4g})"
+    )
+    return Outcome(
+        "periodic",
+        message,
+        stability=orbit.stability,
+        state=orbit.state,
+        period=period,
+        multipliers=orbit.multipliers,
+    )
+
+
 def _autonomous(run: Trajectory) -> bool:
     """Whether the periodic and Lyapunov verdicts apply (not yet for time-periodic
     layouts, motors, contact or friction: their flows are not autonomous at constant
@@ -212,14 +258,15 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
     orbit = shoot_orbit(case, np.array(outcome.state), outcome.period)
     if orbit is None:
         return replace(outcome, message=outcome.message + "; shooting did not converge")
-    largest = float(
-        np.abs(np.delete(orbit.multipliers, np.argmin(np.abs(orbit.multipliers - 1)))).max(
-            initial=0.0
-        )
-    )
+    others = orbit.multipliers
+    if orbit.autonomous:  # leave out the trivial multiplier, the flow's own direction
+        others = np.delete(others, np.argmin(np.abs(others - 1)))
+    largest = float(np.abs(others).max(initial=0.0))
+    what = "periodic orbit" if orbit.autonomous else "periodic steady state (forced)"
     message = (
-        f"on a {orbit.stability} periodic orbit of period {orbit.period:.8g} s (shooting, "
-        f"residual {orbit.residual:.1e}; largest nontrivial Floquet multiplier {largest:.4g})"
+        f"on a {orbit.stability} {what} of period {orbit.period:.8g} s (shooting, residual "
+        f"{orbit.residual:.1e}; largest {'nontrivial ' if orbit.autonomous else ''}Floquet "
+        f"multiplier {largest:.4g})"
     )
     measures = measure_orbit(case, orbit)
     return replace(
