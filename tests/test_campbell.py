@@ -16,8 +16,7 @@ import numpy as np
 import pytest
 
 from ballbalancer import reference_case
-from ballbalancer.analysis import campbell
-from ballbalancer.analysis._campbell import KINDS
+from ballbalancer.analysis import KINDS, campbell
 
 #: No damping, and G on the shaft axis: the closed forms hold exactly (an eccentricity of
 #: 0.5 mm couples tilt and translation, moving the conical frequencies by 2e-6)
@@ -48,15 +47,28 @@ def test_rotor_alone_matches_the_closed_forms(polar: float) -> None:
         root = math.sqrt((polar * omega) ** 2 + 4 * transverse * k_t)
         forward = (polar * omega + root) / (2 * transverse)
         backward = (-polar * omega + root) / (2 * transverse)
-        np.testing.assert_allclose(_mode(diagram, row, "conical", 1), forward, rtol=1e-8)
-        np.testing.assert_allclose(_mode(diagram, row, "conical", -1), backward, rtol=1e-8)
+        np.testing.assert_allclose(_mode(diagram, row, "conical", 1), forward, rtol=1e-9)
+        np.testing.assert_allclose(_mode(diagram, row, "conical", -1), backward, rtol=1e-9)
     np.testing.assert_allclose(diagram.damping[np.isfinite(diagram.damping)], 0.0, atol=1e-9)
-    critical = dict((kind, speed) for speed, kind in diagram.critical_speeds)
+    critical = {kind: speed for speed, kind, sense in diagram.critical_speeds if sense == "forward"}
     assert critical["cylindrical"] == pytest.approx(math.sqrt(k / m), rel=1e-6)
     if polar < transverse:  # the forward conical mode meets 1X
         assert critical["conical"] == pytest.approx(math.sqrt(k_t / (transverse - polar)), rel=1e-3)
     else:
         assert "conical" not in critical
+
+
+def test_at_rest_the_frequencies_are_the_static_ones() -> None:
+    """At rest (Ω = 1e-6 rad/s, the least speed a case takes, where the gyroscopic split of
+    the conical pair is 2e-9 of it) the rotor alone has √(k/m) (twice: x and y), √(k_T/J_T)
+    (twice) and the axial √(k/m) (the paper's supports: k along x, y and z), to 1e-8."""
+    case = reference_case().with_overrides(UNDAMPED)
+    diagram = campbell(case, [1e-6])
+    found = np.sort(diagram.frequency[0][np.isfinite(diagram.frequency[0])])
+    m, k = case.rotor.mass, case.support.radial_stiffness
+    k_t, transverse = case.support.torsional_stiffness, case.rotor.inertia_transverse
+    expected = np.sort([math.sqrt(k / m)] * 3 + [math.sqrt(k_t / transverse)] * 2)
+    np.testing.assert_allclose(found, expected, rtol=1e-8)
 
 
 def test_damping_ratios_and_the_balanced_state() -> None:
@@ -96,11 +108,17 @@ def test_cli_campbell_writes_json_netcdf_and_a_plot(tmp_path) -> None:
     )
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
-    assert [d["state"] for d in data["diagrams"]] == ["rotor", "balanced"]
-    assert data["display_units"] == "rad/s"
-    rotor = data["diagrams"][0]
-    assert rotor["critical_speeds"][0]["kind"] == "cylindrical"
-    assert rotor["critical_speeds"][0]["speed"] == pytest.approx(99.5, rel=1e-3)  # damped √(k/m)
+    assert data["display_units"] == "rad/s" and len(data["speeds"]) == 6
+    rotor, balanced = data["rotor_alone"], data["balanced"]
+    for block in (rotor, balanced):
+        assert len(block["frequencies"]) == 6
+        for frequencies, whirl in zip(block["frequencies"], block["whirl"], strict=True):
+            assert frequencies == sorted(frequencies) and len(whirl) == len(frequencies)
+            assert set(whirl) <= {"forward", "backward", "axial"}
+    forward = [c for c in data["critical_speeds"] if c["whirl"] == "forward"]
+    first = min(forward, key=lambda c: c["speed"] if c["state"] == "rotor" else math.inf)
+    assert first["mode"] == "cylindrical" and first["state"] == "rotor"
+    assert first["speed"] == pytest.approx(99.5, rel=1e-3)  # damped √(k/m)
     stored = xr.open_dataset(out, engine="scipy")
     assert stored.frequency.dims == ("state", "operation_speed", "mode")
     assert plot.stat().st_size > 10_000

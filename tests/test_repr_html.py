@@ -39,7 +39,8 @@ def test_campbell_and_cycle_branches_show_their_tables() -> None:
     case = reference_case()
     diagram = campbell(case, [50.0, 150.0])
     page = diagram._repr_html_()
-    assert "Campbell diagram about the rotor" in page and "critical speed (cylindrical)" in page
+    assert "Campbell diagram about the rotor" in page
+    assert "critical speed (cylindrical, forward whirl)" in page
     hopf = next(b for b in continuation(case, "operation.speed", 90.0, 110.0).bifurcations)
     branch = hopf_cycle_branch(case, "operation.speed", hopf, points=2, first=4e-3)
     page = branch._repr_html_()

@@ -7,6 +7,7 @@ from ._branches import Bifurcation as Bifurcation
 from ._branches import Branch as Branch
 from ._branches import BranchSet as BranchSet
 from ._branches import ContinuationOptions as ContinuationOptions
+from ._campbell import KINDS as KINDS
 from ._campbell import CampbellDiagram as CampbellDiagram
 from ._campbell import campbell as campbell
 from ._contact import CONTACT_EVENTS as CONTACT_EVENTS

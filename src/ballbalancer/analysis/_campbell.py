@@ -13,7 +13,7 @@ mode is ``cylindrical``, ``conical`` or ``axial`` by where its rotor amplitude l
 ``ball`` when most of its (scaled) eigenvector is in the ball angles. A (near-)double
 eigenvalue (an isotropic rotor has them in the spinning frame, exactly for J_p = 2 J_T) is
 split into its pure forward and backward whirls before it is read. The rotor alone is the
-rotor block of the state matrix of the case with negligible balls (m_b = 1e-9 kg), about the
+case without its balancer (:func:`~._maps.rotor_alone`: no ball mass anywhere), linearised about the
 spin axis (a linear rotor's matrix does not depend on its deflection).
 
 For the rotor alone on isotropic centroid supports these are the classical results (Genta,
@@ -37,6 +37,7 @@ from .._status import RESULTS
 from ..case import Case
 from ..compiled import compile_model
 from ._equilibria import find_equilibria
+from ._maps import rotor_alone
 from ._scales import scales_of
 
 if TYPE_CHECKING:
@@ -50,7 +51,6 @@ __all__ = ["KINDS", "STATES", "CampbellDiagram", "campbell"]
 STATES = ("rotor", "balanced")
 #: What a mode moves most.
 KINDS = ("cylindrical", "conical", "axial", "ball")
-_NEGLIGIBLE_BALL = 1e-9  # kg: the rotor alone
 _BALL_SHARE = 0.5  # a mode with more of its scaled eigenvector in the balls is a ball mode
 _DOUBLE = 1e-3  # eigenvalues this close (relative) are one double eigenvalue: circularised
 
@@ -62,7 +62,8 @@ class CampbellDiagram(ReadOnlyArrays):
     |f| (rad/s, fixed frame), ``whirl`` +1 forward / −1 backward / 0 axial, ``damping`` ζ,
     ``kind``
     (indices into :data:`KINDS`) and ``ball_share``; NaN where no state was found.
-    ``critical_speeds``: (Ω, kind) where a forward rotor mode meets 1X."""
+    ``critical_speeds``: (Ω, kind, whirl) where a cylindrical or conical rotor mode, forward
+    or backward, meets 1X."""
 
     case: Case
     state: str
@@ -72,7 +73,7 @@ class CampbellDiagram(ReadOnlyArrays):
     damping: np.ndarray
     kind: np.ndarray
     ball_share: np.ndarray
-    critical_speeds: tuple[tuple[float, str], ...]
+    critical_speeds: tuple[tuple[float, str, str], ...]
     status: RESULTS
     message: str
 
@@ -93,7 +94,9 @@ class CampbellDiagram(ReadOnlyArrays):
             "state": self.state,
             "speeds": [float(v) for v in self.speeds],
             "modes": modes,
-            "critical_speeds": [{"speed": s, "kind": k} for s, k in self.critical_speeds],
+            "critical_speeds": [
+                {"speed": s, "mode": k, "whirl": w} for s, k, w in self.critical_speeds
+            ],
             "status": self.status.name,
             "message": self.message,
         }
@@ -111,7 +114,8 @@ class CampbellDiagram(ReadOnlyArrays):
                     sense = "axial" if w == 0 else ("forward" if w > 0 else "backward")
                     rows.append((f"{self.speeds[i]:.6g}", f"{f:.6g}", sense, _kind(k), f"{z:.3g}"))
         notes = [
-            f"critical speed ({kind}): {speed:.6g} rad/s" for speed, kind in self.critical_speeds
+            f"critical speed ({kind}, {sense} whirl): {speed:.6g} rad/s"
+            for speed, kind, sense in self.critical_speeds
         ]
         notes.append(f"{self.status.name}: {self.message}")
         header = ("speed [rad/s]", "frequency [rad/s]", "whirl", "kind", "damping ratio")
@@ -162,17 +166,15 @@ def _state_matrix(case: Case, state: str) -> tuple[np.ndarray, np.ndarray] | Non
     """The state matrix of the rotor alone (its rotor block, about the spin axis) or about
     the balanced state (stable first, then least whirl), and the coordinates kept; None
     without a balanced state."""
-    model = compile_model(case.layout)
     if state == "rotor":
-        light = case.with_overrides(
-            {f"balancer[{j + 1}].ball_mass": _NEGLIGIBLE_BALL for j in range(len(case.planes))}
-        )
+        alone = rotor_alone(case)
         # the linear rotor's matrix does not depend on its deflection: about its axis
-        q = np.zeros(case.layout.size)
-        matrix = model.equilibrium_state_matrix(q, light.parameter_vector())
+        matrix = compile_model(alone.layout).equilibrium_state_matrix(
+            np.zeros(5), alone.parameter_vector()
+        )
         size = case.layout.size
-        keep = np.r_[0:5, size : size + 5]
-        return matrix[np.ix_(keep, keep)], keep
+        return matrix, np.r_[0:5, size : size + 5]
+    model = compile_model(case.layout)
     stable = [e for e in find_equilibria(case).equilibria if e.balanced]
     if not stable:
         return None
@@ -200,6 +202,9 @@ def _circular(case: Case, keep: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     ]
     centre = np.array([r[0] for r in rows]).T  # (2, 2): components × vectors
     tilt = np.array([r[1] for r in rows]).T
+    separate = _centre_and_tilt(centre, tilt)
+    if separate is not None:  # a cylindrical and a conical mode at one frequency
+        return vectors @ separate
     pair = centre if np.abs(centre).sum() >= np.abs(tilt).sum() else tilt
     out = []
     for sign in (-1j, 1j):  # pure forward (a₋ = 0), then pure backward (a₊ = 0)
@@ -209,6 +214,24 @@ def _circular(case: Case, keep: np.ndarray, vectors: np.ndarray) -> np.ndarray:
             combination = np.array([1.0, 0.0])
         out.append(vectors @ combination)
     return np.array(out).T
+
+
+def _centre_and_tilt(centre: np.ndarray, tilt: np.ndarray) -> np.ndarray | None:
+    """The combinations (columns) of two eigenvectors that move the centre alone and the
+    tilt alone, when their span holds both (a cylindrical and a conical mode that meet at
+    one spinning-frame frequency: a coincidence, not one whirl pair); else None."""
+    total = np.abs(centre).sum() + np.abs(tilt).sum()
+    if min(np.abs(centre).sum(), np.abs(tilt).sum()) <= 1e-6 * total:
+        return None  # one kind of motion only: a whirl pair of one plane
+
+    def null(matrix: np.ndarray) -> np.ndarray | None:
+        _, values, rows = np.linalg.svd(matrix)
+        return rows[-1].conj() if values[-1] <= 1e-6 * total else None
+
+    pure_centre, pure_tilt = null(tilt), null(centre)
+    if pure_centre is None or pure_tilt is None:
+        return None
+    return np.column_stack([pure_centre, pure_tilt])
 
 
 def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np.ndarray:
@@ -264,15 +287,19 @@ def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np
 
 
 def _crossings(speeds: np.ndarray, frequency: np.ndarray, whirl: np.ndarray, kind: np.ndarray):
-    """(Ω, kind) where the lowest forward mode of each rotor kind meets 1X."""
+    """(Ω, kind, whirl) where the lowest forward, and the lowest backward, cylindrical and
+    conical rotor mode meets 1X (a backward whirl is not excited by unbalance, but it is a
+    critical speed of the rotor all the same)."""
     found = []
-    for index, name in enumerate(KINDS[:3]):
-        chosen = np.where((kind == index) & (whirl > 0), frequency, np.inf).min(axis=1)
-        gap = chosen - speeds
-        for a in np.flatnonzero(np.isfinite(gap[:-1]) & np.isfinite(gap[1:])):
-            if gap[a] == 0 or gap[a] * gap[a + 1] < 0:
-                share = gap[a] / (gap[a] - gap[a + 1])
-                found.append((float(speeds[a] + share * (speeds[a + 1] - speeds[a])), name))
+    for index, name in enumerate(KINDS[:2]):
+        for sign, sense in ((1, "forward"), (-1, "backward")):
+            chosen = np.where((kind == index) & (whirl == sign), frequency, np.inf).min(axis=1)
+            gap = chosen - speeds
+            for a in np.flatnonzero(np.isfinite(gap[:-1]) & np.isfinite(gap[1:])):
+                if gap[a] == 0 or gap[a] * gap[a + 1] < 0:
+                    share = gap[a] / (gap[a] - gap[a + 1])
+                    speed = float(speeds[a] + share * (speeds[a + 1] - speeds[a]))
+                    found.append((speed, name, sense))
     return tuple(sorted(found))
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
 import typer
@@ -27,9 +27,13 @@ from ._common import (
 )
 from ._values import parse_speed_grid
 
-__all__ = ["campbell_command"]
+if TYPE_CHECKING:
+    from ..analysis import CampbellDiagram
+
+__all__ = ["campbell_command", "campbell_contract"]
 
 _STATES = ("rotor", "balanced", "both")
+_WHIRL = {1: "forward", -1: "backward", 0: "axial"}
 
 
 def campbell_command(
@@ -93,17 +97,63 @@ def campbell_command(
             diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[shown], shown)
         figure.savefig(plot)
     if as_json:
-        data = {"diagrams": [d.to_dict() for d in diagrams], "display_units": shown}
-        typer.echo(json.dumps(data))
+        typer.echo(json.dumps(campbell_contract(diagrams, shown)))
         return
     console = wide_console()
     for diagram in diagrams:
         _print(console, diagram, shown)
 
 
+def _modes_per_speed(diagram: CampbellDiagram) -> dict[str, Any] | None:
+    """The contract's block of one diagram: per speed, its frequencies (rad/s, fixed frame)
+    in increasing order with their damping ratios, whirl (forward, backward, or axial),
+    kind and ball share alongside; a speed without the state has null; a diagram with no
+    speed of it is null."""
+    from ..analysis import KINDS
+
+    block: dict[str, list[Any]] = {
+        k: [] for k in ("frequencies", "damping_ratios", "whirl", "kinds", "ball_shares")
+    }
+    found = False
+    for i in range(len(diagram.speeds)):
+        finite = np.isfinite(diagram.frequency[i])
+        if not finite.any():
+            for values in block.values():
+                values.append(None)
+            continue
+        found = True
+        order = np.flatnonzero(finite)[np.argsort(diagram.frequency[i][finite], kind="stable")]
+        block["frequencies"].append([float(diagram.frequency[i, j]) for j in order])
+        block["damping_ratios"].append([float(diagram.damping[i, j]) for j in order])
+        block["whirl"].append([_WHIRL[int(np.sign(diagram.whirl[i, j]))] for j in order])
+        block["kinds"].append([KINDS[int(diagram.kind[i, j])] for j in order])
+        block["ball_shares"].append([float(diagram.ball_share[i, j]) for j in order])
+    if not found:
+        return None
+    return {**block, "status": diagram.status.name, "message": diagram.message}
+
+
+def campbell_contract(diagrams: list[CampbellDiagram], shown: str) -> dict[str, Any]:
+    """The JSON of ``ballbalancer campbell`` (SI: rad/s; the display unit named)."""
+    by_state = {d.state: d for d in diagrams}
+    rotor, balanced = by_state.get("rotor"), by_state.get("balanced")
+    critical = [
+        {"speed": speed, "mode": kind, "whirl": sense, "state": d.state}
+        for d in diagrams
+        for speed, kind, sense in d.critical_speeds
+    ]
+    return {
+        "speeds": [float(v) for v in diagrams[0].speeds],
+        "rotor_alone": None if rotor is None else _modes_per_speed(rotor),
+        "balanced": None if balanced is None else _modes_per_speed(balanced),
+        "critical_speeds": critical,
+        "display_units": shown,
+    }
+
+
 def _print(console, diagram, shown: str) -> None:
     """The frequencies at a few speeds, and the critical speeds."""
-    from ..analysis._campbell import KINDS
+    from ..analysis import KINDS
 
     title = "rotor alone" if diagram.state == "rotor" else "balanced state"
     table = Table(
@@ -123,10 +173,10 @@ def _print(console, diagram, shown: str) -> None:
             cells.append(f"{f * SPEED_UNITS[shown]:.4g} {sense} {KINDS[int(k)]} ζ={z:.3g}")
         table.add_row(show_speed(diagram.speeds[i], shown, 6), "; ".join(cells))
     console.print(table)
-    for value, kind in diagram.critical_speeds:
+    for value, kind, sense in diagram.critical_speeds:
         console.print(
-            f"critical speed ({kind}, forward whirl meets 1X): {show_speed(value, shown, 6)}"
+            f"critical speed ({kind}, {sense} whirl meets 1X): {show_speed(value, shown, 6)}"
         )
     if not diagram.critical_speeds:
-        console.print("no forward rotor mode meets 1X in this range")
+        console.print("no cylindrical or conical rotor mode meets 1X in this range")
     console.print(f"status: {diagram.status.name} — {diagram.message}", highlight=False)

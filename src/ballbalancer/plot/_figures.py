@@ -285,8 +285,8 @@ def plot_campbell(
     diagram: CampbellDiagram, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s"
 ) -> Figure:
     """Natural frequencies (fixed frame) against speed: forward whirl ▲, backward ▼, axial
-    ■, ball modes grey; the 1X line and the critical speeds.  Speeds and frequencies are
-    divided by ``scale`` and labelled in ``unit``."""
+    ■, ball modes grey; the 1X line and the critical speeds (forward solid, backward
+    dotted).  Speeds and frequencies are divided by ``scale`` and labelled in ``unit``."""
     fig, ax = new_axes(ax)
     speeds = diagram.speeds / scale
     grid = np.broadcast_to(speeds[:, None], diagram.frequency.shape)
@@ -301,9 +301,11 @@ def plot_campbell(
     if ball.any():
         ax.plot(grid[ball], diagram.frequency[ball] / scale, ".", color="0.6", ms=2, label="balls")
     ax.plot(speeds, speeds, "k--", lw=0.8, label="1X")
-    for value, kind in diagram.critical_speeds:
-        ax.axvline(value / scale, color=UNSTABLE_COLOUR, lw=0.6)
-        ax.annotate(f"{kind} {value / scale:.4g}", (value / scale, 0), fontsize=7, rotation=90)
+    for value, kind, sense in diagram.critical_speeds:
+        line = "-" if sense == "forward" else ":"
+        ax.axvline(value / scale, color=UNSTABLE_COLOUR, lw=0.6, ls=line)
+        words = f"{kind} {sense[0].upper()} {value / scale:.4g}"
+        ax.annotate(words, (value / scale, 0), fontsize=7, rotation=90)
     rotor_values = diagram.frequency[~ball & np.isfinite(diagram.frequency)]
     top = max(float(rotor_values.max(initial=0.0)) / scale, float(speeds.max(initial=0.0)))
     ax.set_ylim(0.0, 1.1 * top)

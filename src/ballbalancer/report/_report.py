@@ -194,7 +194,9 @@ def _critical_words(diagrams: list[CampbellDiagram]) -> str:
     words = []
     for d in diagrams:
         state = "rotor alone" if d.state == "rotor" else "balanced state"
-        found = ", ".join(f"{kind} {speed:.5g} rad/s" for speed, kind in d.critical_speeds)
+        found = ", ".join(
+            f"{kind} {sense} {speed:.5g} rad/s" for speed, kind, sense in d.critical_speeds
+        )
         words.append(f"{state}: {found or 'none in this range'}")
     return "; ".join(words)
 
