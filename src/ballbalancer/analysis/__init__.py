@@ -20,6 +20,11 @@ from ._contact import sample_probe as sample_probe
 from ._contact_equilibria import contact_state_at as contact_state_at
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index
+from ._design import OBJECTIVES as OBJECTIVES
+from ._design import DesignPoint as DesignPoint
+from ._design import DesignResult as DesignResult
+from ._design import DesignVariable as DesignVariable
+from ._design import design as design
 from ._equilibria import canonical_states as canonical_states
 from ._equilibria import cluster_roots as cluster_roots
 from ._equilibria import find_equilibria as find_equilibria

@@ -49,6 +49,7 @@ __all__ = [
     "is_balanced",
     "lattice_starts",
     "scaled_distances",
+    "station_whirl",
 ]
 
 # The lattice is shifted off the symmetric angles (0, π/2, …) where Jacobians of the
@@ -211,8 +212,13 @@ def is_balanced(case: Case, q: np.ndarray, tolerance: float, length: float) -> b
     station at most ``tolerance`` × ε (or × ``length``, the case's length scale, where
     ε = 0)."""
     reference = case.rotor.eccentricity if case.rotor.eccentricity > 0 else length
-    worst = max(_station_whirl(q, z) for z in balance_stations(case))
-    return worst <= tolerance * reference
+    return station_whirl(case, q) <= tolerance * reference
+
+
+def station_whirl(case: Case, q: np.ndarray) -> float:
+    """The largest whirl radius of the rotor axis over the case's
+    :func:`balance_stations` at coordinates q (m)."""
+    return max(_station_whirl(q, z) for z in balance_stations(case))
 
 
 def _station_whirl(q: np.ndarray, station: float) -> float:

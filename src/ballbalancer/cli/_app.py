@@ -20,6 +20,7 @@ from ._compile import compile_command
 from ._continue import continue_command
 from ._cycles import cycles
 from ._derive import derive
+from ._design import design_command
 from ._equilibria import equilibria
 from ._report import demo, report
 from ._response import response_command
@@ -65,6 +66,7 @@ app.command("sweep")(sweep)
 app.command("basins")(basins)
 app.command("cycles")(cycles)
 app.command("steady")(steady)
+app.command("design")(design_command)
 app.command("campbell")(campbell_command)
 app.command("response")(response_command)
 app.command("report")(report)

@@ -4,6 +4,7 @@ from ._cycles import plot_cycle as plot_cycle
 from ._cycles import plot_cycle_branches as plot_cycle_branches
 from ._cycles import plot_floquet as plot_floquet
 from ._cycles import plot_p_balanced as plot_p_balanced
+from ._cycles import plot_pareto as plot_pareto
 from ._cycles import plot_poincare as plot_poincare
 from ._figures import plot_ball_positions as plot_ball_positions
 from ._figures import plot_bifurcation as plot_bifurcation

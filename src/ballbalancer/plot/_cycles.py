@@ -21,7 +21,7 @@ from ._figures import MARGINAL_COLOUR, STABLE_COLOUR, UNSTABLE_COLOUR, new_axes,
 if TYPE_CHECKING:
     import xarray as xr
 
-    from ..analysis import BranchSet
+    from ..analysis import BranchSet, DesignResult
     from ..transient import CycleBranch, OrbitMeasures, Trajectory
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "plot_cycle_branches",
     "plot_floquet",
     "plot_p_balanced",
+    "plot_pareto",
     "plot_poincare",
 ]
 
@@ -169,4 +170,36 @@ def plot_p_balanced(
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     ax.set_title("Probability of balancing")
+    return fig
+
+
+def plot_pareto(found: DesignResult, ax: Axes | None = None) -> Figure:
+    """The Pareto front of a design run: total ball mass against the worst whirl over the
+    band, every feasible design evaluated in grey, the best marked."""
+    fig, ax = new_axes(ax)
+    feasible = [p for p in found.pareto]
+    if feasible:
+        ax.plot(
+            [p.ball_mass * 1e3 for p in feasible],
+            [p.whirl * 1e6 for p in feasible],
+            marker="o",
+            color=STABLE_COLOUR,
+            label="Pareto front",
+        )
+    if found.best is not None:
+        ax.plot(
+            found.best.ball_mass * 1e3,
+            found.best.whirl * 1e6,
+            marker="*",
+            ms=12,
+            color="k",
+            ls="none",
+            label=f"best ({found.objective_name})",
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("total ball mass [g]")
+    ax.set_ylabel("worst whirl over the band [µm]")
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title("Design: ball mass against residual whirl")
     return fig
