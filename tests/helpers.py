@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import io
 from functools import cache
 
 import numpy as np
 import sympy as sp
+from matplotlib.figure import Figure
+from PIL import Image
 
 from ballbalancer.case import PARAMETER_NAMES
 from ballbalancer.model import derive
@@ -114,3 +117,24 @@ def random_layout_parameters(rng: np.random.Generator, layout) -> np.ndarray:
 def random_layout_state(rng: np.random.Generator, layout) -> tuple[np.ndarray, np.ndarray]:
     """A generic (q, q̇) of a layout (see :func:`random_state`)."""
     return random_state(rng, layout.n_balls)
+
+
+def not_blank(png: bytes, minimum_std: float = 8.0) -> bool:
+    """Whether a rendered figure shows something: grey levels that vary, some dark ink."""
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
+    return pixels.std() > minimum_std and (pixels < 200).mean() > 0.005
+
+
+def render_png(fig: Figure) -> bytes:
+    """The figure as PNG bytes (80 dpi)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    return buffer.getvalue()
+
+
+def labels_have_units(fig: Figure) -> None:
+    """Every axis label of the figure names its unit in brackets."""
+    for ax in fig.axes:
+        for label in (ax.get_xlabel(), ax.get_ylabel()):
+            if label:
+                assert "[" in label and "]" in label, label

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import xarray as xr
-from tests.test_report import _labels_have_units, _not_blank, _render
+from tests.helpers import labels_have_units, not_blank, render_png
 
 from ballbalancer import reference_case
 from ballbalancer.analysis import continuation
@@ -43,7 +43,7 @@ def test_cycle_branches_and_floquet(hopf_branch) -> None:
         plot_cycle_branches(branches, [cycles]),
         plot_floquet(list(cycles.multipliers), labels=[f"{v:.6g}" for v in cycles.values]),
     ):
-        assert _not_blank(_render(fig))
+        assert not_blank(render_png(fig))
     lines = plot_cycle_branches(None, [cycles]).axes[0].get_lines()
     whirl = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in lines[:2]])
     np.testing.assert_allclose(np.nanmax(whirl), cycles.max_whirl.max() * 1e6)  # µm
@@ -59,8 +59,8 @@ def test_orbit_and_poincare_of_the_circulating_cycle() -> None:
     assert orbit is not None
     cycle, section = plot_cycle(measure_orbit(case, orbit)), plot_poincare(run, skip=0.8)
     for fig in (cycle, section):
-        assert _not_blank(_render(fig))
-        _labels_have_units(fig)
+        assert not_blank(render_png(fig))
+        labels_have_units(fig)
     x, y = section.axes[0].get_lines()[0].get_data()
     assert len(x) > 10 and np.ptp(np.asarray(y, dtype=float)) < 1.0  # µm: one point
 
@@ -82,6 +82,6 @@ def test_p_balanced_against_speed() -> None:
         coords={"operation_speed": speeds},
     )
     fig = plot_p_balanced(data)
-    assert _not_blank(_render(fig))
-    _labels_have_units(fig)
+    assert not_blank(render_png(fig))
+    labels_have_units(fig)
     np.testing.assert_array_equal(fig.axes[0].get_lines()[0].get_ydata(), values[:, 0])

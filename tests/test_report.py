@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
-from PIL import Image
+from tests.helpers import labels_have_units, not_blank, render_png
 
 from ballbalancer import (
     continuation,
@@ -31,24 +31,6 @@ from ballbalancer.report import build_report
 CASE = reference_case()
 OUTPUT = Path(__file__).resolve().parent.parent / "test-output"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-def _not_blank(png: bytes, minimum_std: float = 8.0) -> bool:
-    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("L"), dtype=float)
-    return pixels.std() > minimum_std and (pixels < 200).mean() > 0.005
-
-
-def _render(fig: Figure) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=80)
-    return buffer.getvalue()
-
-
-def _labels_have_units(fig: Figure) -> None:
-    for ax in fig.axes:
-        for label in (ax.get_xlabel(), ax.get_ylabel()):
-            if label:
-                assert "[" in label and "]" in label, label
 
 
 @pytest.fixture(scope="module")
@@ -78,9 +60,9 @@ def test_matplotlib_figures_are_drawn_with_units(results) -> None:
     ]
     OUTPUT.mkdir(exist_ok=True)
     for k, fig in enumerate(figures):
-        png = _render(fig)
-        assert _not_blank(png), k
-        _labels_have_units(fig)
+        png = render_png(fig)
+        assert not_blank(png), k
+        labels_have_units(fig)
         buffer = io.StringIO()
         fig.savefig(buffer, format="svg")
         assert buffer.getvalue().count("<path") > 10
@@ -159,4 +141,4 @@ def test_report_renders_offline_in_headless_chromium(tmp_path) -> None:
     assert all(url.startswith("file://") for url in requested), requested
     assert equations == 5 + CASE.n_balls
     for name, png in shots.items():
-        assert _not_blank(png), name
+        assert not_blank(png), name

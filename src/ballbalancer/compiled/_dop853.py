@@ -38,17 +38,14 @@ from ._jit import jit
 from ._kernels import drive_torque
 
 __all__ = [
-    "ERROR_EXPONENT",
-    "MAX_FACTOR",
-    "MIN_FACTOR",
     "N_STAGES",
-    "SAFETY",
     "TABLEAU_A",
     "TABLEAU_B",
     "TABLEAU_C",
     "combine_stages",
     "error_norm",
     "integrate",
+    "step_factor",
     "rms",
     "speed_at",
     "spin_angle",
@@ -82,10 +79,10 @@ _E3 = np.ascontiguousarray(_dop853.E3)
 _E5 = np.ascontiguousarray(_dop853.E5)
 _D = np.ascontiguousarray(_dop853.D)
 _N_EXTENDED = _dop853.N_STAGES_EXTENDED
-SAFETY = 0.9
-MIN_FACTOR = 0.2
-MAX_FACTOR = 10.0
-ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_ERROR_EXPONENT = -1.0 / 8.0  # error estimator of order 7
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
 
 
@@ -216,6 +213,17 @@ def rms(x, scale):
     for i in range(x.shape[0]):
         total += (x[i] / scale[i]) ** 2
     return np.sqrt(total / x.shape[0])
+
+
+@jit(inline=True)
+def step_factor(norm, step_rejected):
+    """SciPy's DOP853 step-size control after a step of error ``norm``: (accepted, the
+    factor on the step size); after a rejection in this step an accepted step does not
+    grow."""
+    if norm < 1.0:
+        factor = _MAX_FACTOR if norm == 0.0 else min(_MAX_FACTOR, _SAFETY * norm**_ERROR_EXPONENT)
+        return True, min(1.0, factor) if step_rejected else factor
+    return False, max(_MIN_FACTOR, _SAFETY * norm**_ERROR_EXPONENT)
 
 
 @jit(internal=True)
@@ -403,16 +411,10 @@ def integrate(
             for i in range(size):
                 stages[N_STAGES, i] = f_new[i]
             norm = error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3)
-            if norm < 1.0:
-                if norm == 0.0:
-                    factor = MAX_FACTOR
-                else:
-                    factor = min(MAX_FACTOR, SAFETY * norm**ERROR_EXPONENT)
-                if step_rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            accept, factor = step_factor(norm, step_rejected)
+            h_abs *= factor
+            if accept:
                 break
-            h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
             step_rejected = True
             rejected += 1
         if accepted < step_times.shape[0]:

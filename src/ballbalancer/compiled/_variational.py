@@ -21,17 +21,14 @@ import numpy as np
 from .._status import IntegratorStatus
 from ..case import PARAMETERS
 from ._dop853 import (
-    ERROR_EXPONENT,
-    MAX_FACTOR,
-    MIN_FACTOR,
     N_STAGES,
-    SAFETY,
     TABLEAU_A,
     TABLEAU_B,
     TABLEAU_C,
     combine_stages,
     error_norm,
     rms,
+    step_factor,
 )
 from ._integration import Integration
 from ._jit import jit
@@ -173,15 +170,10 @@ def variational_flow(kernels, y, t_end, p, phase_slot, phase0, steps, phi):
             for i in range(n):
                 stages[N_STAGES, i] = f_new[i]
             norm = error_norm(stages, z, z_new, h_abs, steps, scale, err5, err3)
-            if norm < 1.0:
-                factor = (
-                    MAX_FACTOR if norm == 0.0 else min(MAX_FACTOR, SAFETY * norm**ERROR_EXPONENT)
-                )
-                if step_rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            accept, factor = step_factor(norm, step_rejected)
+            h_abs *= factor
+            if accept:
                 break
-            h_abs *= max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
             step_rejected = True
             rejected += 1
         accepted += 1

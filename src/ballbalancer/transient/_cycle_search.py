@@ -34,7 +34,7 @@ from ._basins import BasinOptions
 from ._cycle_shooting import shooting_branch
 from ._cycles import CycleSet, lattice_starts, transient_cycles
 from ._orbit import measure_orbit, shoot_orbit
-from ._outcome import Outcome
+from ._outcome import Outcome, periodic_outcome
 
 __all__ = ["cycles_at"]
 
@@ -54,19 +54,8 @@ def _polished(case: Case, state: np.ndarray, period: float) -> Outcome | None:
     orbit = shoot_orbit(case, state, period)
     if orbit is None:
         return None
-    measures = measure_orbit(case, orbit)
-    return Outcome(
-        "periodic",
-        f"a {orbit.stability} periodic orbit of period {orbit.period:.8g} s",
-        stability=orbit.stability,
-        state=orbit.state,
-        period=orbit.period,
-        multipliers=orbit.multipliers,
-        max_whirl=measures.max_whirl,
-        mean_whirl=measures.mean_whirl,
-        max_tilt=measures.max_tilt,
-        ball_drift_rates=measures.ball_drift_rates,
-    )
+    message = f"a {orbit.stability} periodic orbit of period {orbit.period:.8g} s"
+    return periodic_outcome(orbit, measure_orbit(case, orbit), message)
 
 
 def _invariants(orbit: Outcome) -> np.ndarray:

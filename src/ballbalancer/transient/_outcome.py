@@ -27,14 +27,14 @@ from ..analysis import classify, contact_state_at, has_contact, has_friction, sc
 from ..case import PARAMETERS, Case
 from ..compiled import compile_model
 from ._lyapunov import largest_lyapunov
-from ._orbit import measure_orbit, section_returns, shoot_orbit
+from ._orbit import OrbitMeasures, PeriodicOrbit, measure_orbit, section_returns, shoot_orbit
 from ._profile import SpeedProfile
 from ._setup import state_scales
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
 
-__all__ = ["Outcome", "refine_outcome", "run_outcome", "with_outcome"]
+__all__ = ["Outcome", "periodic_outcome", "refine_outcome", "run_outcome", "with_outcome"]
 
 OutcomeKind = Literal["equilibrium", "periodic", "quasi-periodic", "chaotic", "not_settled"]
 _OMEGA = PARAMETERS["operation.speed"].index
@@ -268,13 +268,17 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         f"{orbit.residual:.1e}; largest {'nontrivial ' if orbit.autonomous else ''}Floquet "
         f"multiplier {largest:.4g})"
     )
-    measures = measure_orbit(case, orbit)
-    return replace(
-        outcome,
-        message=message,
+    return periodic_outcome(orbit, measure_orbit(case, orbit), message)
+
+
+def periodic_outcome(orbit: PeriodicOrbit, measures: OrbitMeasures, message: str) -> Outcome:
+    """The ``periodic`` outcome of a refined orbit, with its measures over one period."""
+    return Outcome(
+        "periodic",
+        message,
         stability=orbit.stability,
-        period=orbit.period,
         state=orbit.state,
+        period=orbit.period,
         multipliers=orbit.multipliers,
         max_whirl=measures.max_whirl,
         mean_whirl=measures.mean_whirl,
