@@ -142,3 +142,46 @@ def test_report_renders_offline_in_headless_chromium(tmp_path) -> None:
     assert equations == 5 + CASE.n_balls
     for name, png in shots.items():
         assert not_blank(png), name
+
+
+def test_report_options_pick_the_range_the_run_up_and_the_sections(tmp_path) -> None:
+    """``report --from --to --ramp --duration --sections``: only the sections asked for are
+    on the page; the run-up is sampled at 24 points a revolution or more (an orbit is drawn
+    as a curve, not a polygon); a section that does not exist is refused with exit 2."""
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+    from ballbalancer.report import ReportOptions, run_up_transient
+    from ballbalancer.transient import SpeedProfile
+
+    options = ReportOptions(run_up=SpeedProfile.ramp(50.0, 300.0, 5.0), duration=10.0)
+    run = run_up_transient(CASE, options)
+    per_turn = 2 * np.pi / np.max(np.diff(run.times) * run.omega[1:])  # samples a revolution
+    assert per_turn >= 24, per_turn
+    path = tmp_path / "part.html"
+    args = ["report", "examples/reference.toml", "-o", str(path)]
+    done = CliRunner().invoke(
+        app,
+        [
+            *args,
+            "--from",
+            "100",
+            "--to",
+            "400",
+            "--ramp",
+            "50:300:5",
+            "--duration",
+            "10",
+            "--sections",
+            "equilibria,run-up",
+            "--exaggerate",
+            "20",
+        ],
+    )
+    assert done.exit_code == 0, done.output
+    page = path.read_text()
+    assert 'id="fig-transient"' in page and 'id="fig-balls"' in page
+    assert 'id="fig-campbell"' not in page and 'id="fig-3d"' not in page
+    assert "Equations" not in page and "50 rad/s" in page  # the ramp asked for
+    refused = CliRunner().invoke(app, [*args, "--sections", "equilibria,poetry"])
+    assert refused.exit_code == 2 and "--sections" in refused.stderr

@@ -14,13 +14,14 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from ..case import Case
+from ..case import Case, CaseError
 from ._common import (
     CaseArgument,
     SetOption,
     check_output_file,
     check_output_folder,
     derived_table,
+    fail,
     first_use,
     load_case_or_exit,
     parameter_table,
@@ -28,9 +29,11 @@ from ._common import (
     wide_console,
 )
 from ._equilibria import equilibria_table
+from ._values import parse_ramp, parse_speed_grid
 
 if TYPE_CHECKING:
     from ..model import PaperCheck
+    from ..report import ReportOptions
 
 __all__ = ["demo", "report"]
 
@@ -49,7 +52,7 @@ def _paper_table(report: PaperCheck) -> Table:
     return table
 
 
-def _write_report(case: Case, path: Path) -> None:
+def _write_report(case: Case, path: Path, options: ReportOptions | None = None) -> None:
     from ..report import REPORT_STEPS, build_report
 
     with step_bar("report") as bar:
@@ -58,20 +61,60 @@ def _write_report(case: Case, path: Path) -> None:
         def advance(step: str) -> None:
             bar.update(task, description=step, completed=REPORT_STEPS.index(step))
 
-        build_report(case, path, progress=advance)
+        build_report(case, path, options=options, progress=advance)
         bar.update(task, description="done", completed=len(REPORT_STEPS))
 
 
 def report(
     case: CaseArgument,
     output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
+    start: Annotated[
+        str | None, typer.Option("--from", help="Lowest speed of the curves (default 0.3 ω_c).")
+    ] = None,
+    stop: Annotated[
+        str | None, typer.Option("--to", help="Highest speed of the curves (default 5 ω_c).")
+    ] = None,
+    ramp: Annotated[
+        str | None,
+        typer.Option("--ramp", help="The run-up, FROM:TO:DURATION (default 0.3 ω_c to ω, 10 s)."),
+    ] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Length of the run-up, s.")] = 30.0,
+    sections: Annotated[
+        str | None,
+        typer.Option("--sections", help="Some of the sections, comma-separated (default all)."),
+    ] = None,
+    exaggerate: Annotated[
+        float, typer.Option("--exaggerate", help="The 3D view's factor on whirl and tilt.")
+    ] = 1.0,
     overrides: SetOption = None,
 ) -> None:
     """Write one self-contained HTML report (works offline): case, equations, errata,
-    equilibria, response curve, bifurcation diagram, run-up, 3D view."""
+    equilibria, response curve, bifurcation diagram, Campbell diagram, run-up and what it
+    ends on, periodic orbits, P(balanced) and the 3D view."""
+    from ..report import REPORT_SECTIONS, ReportOptions
+
     loaded = load_case_or_exit(case, overrides)
     check_output_file(output, "--output")
-    _write_report(loaded, output)
+    if (start is None) != (stop is None):
+        fail("--from and --to go together (the speed range of the curves)")
+    try:
+        grid = None if start is None else parse_speed_grid(start, stop or "", 2)
+        speeds = None if grid is None else (float(grid[0]), float(grid[1]))
+        profile = None if ramp is None else parse_ramp(ramp)
+        chosen = (
+            REPORT_SECTIONS
+            if sections is None
+            else tuple(name.strip() for name in sections.split(",") if name.strip())
+        )
+        options = ReportOptions(speeds, profile, duration, chosen, exaggerate)
+    except (CaseError, ValueError) as exc:
+        message = (
+            str(exc)
+            .replace("report sections", "--sections")
+            .replace("report duration", "--duration")
+        )
+        fail(message.replace("report exaggerate", "--exaggerate"))
+    _write_report(loaded, output, options)
     Console().print(f"wrote {output}")
 
 

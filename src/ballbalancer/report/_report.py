@@ -15,8 +15,10 @@ import html
 import io
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -24,6 +26,7 @@ from matplotlib.figure import Figure
 
 from .. import __version__
 from ..analysis import (
+    BranchSet,
     CampbellDiagram,
     Equilibrium,
     EquilibriumSet,
@@ -42,10 +45,17 @@ from ..plot import (
     plot_response,
     plot_time_history,
 )
-from ..transient import IntegratorOptions, SpeedProfile, simulate
+from ..transient import IntegratorOptions, SpeedProfile, Trajectory, simulate
 from ._periodic import basins_section, cycles_section, outcome_section
 
-__all__ = ["REPORT_STEPS", "build_report", "equilibria_table"]
+__all__ = [
+    "REPORT_SECTIONS",
+    "REPORT_STEPS",
+    "ReportOptions",
+    "build_report",
+    "equilibria_table",
+    "run_up_transient",
+]
 
 REPORT_STEPS = (
     "equations",
@@ -208,69 +218,163 @@ def _campbell_figure(diagrams: list[CampbellDiagram]) -> Figure:
     return figure
 
 
-def build_report(
-    case: Case, path: str | Path, *, progress: Callable[[str], None] | None = None
-) -> Path:
-    """Compute everything and write the self-contained HTML report to ``path``.
+#: The report's sections, in page order (:class:`ReportOptions` picks some; the case is
+#: always there).
+REPORT_SECTIONS = (
+    "equations",
+    "equilibria",
+    "response",
+    "bifurcation",
+    "campbell",
+    "run-up",
+    "cycles",
+    "basins",
+    "3d",
+)
 
-    ``progress(step)`` is called before each step of :data:`REPORT_STEPS`.
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """What the report computes and shows.
+
+    ``speeds``: the (low, high) range of the response curve, the continuation and the
+    Campbell diagram, rad/s (default 0.3–5 ω_c); ``run_up``: the speed profile of the run-up
+    (default 0.3 ω_c to the case's speed over 10 s, then constant; a motor drives its own),
+    over ``duration`` s; ``sections``: some of :data:`REPORT_SECTIONS`; ``exaggerate``: the
+    3D view's factor on the whirl and tilt."""
+
+    speeds: tuple[float, float] | None = None
+    run_up: SpeedProfile | None = None
+    duration: float = 30.0
+    sections: tuple[str, ...] = REPORT_SECTIONS
+    exaggerate: float = 1.0
+
+    def __post_init__(self) -> None:
+        unknown = [s for s in self.sections if s not in REPORT_SECTIONS]
+        if unknown or not self.sections:
+            raise ValueError(
+                f"report sections {', '.join(unknown) or '(none)'}: must be some of "
+                f"{', '.join(REPORT_SECTIONS)}"
+            )
+        if self.speeds is not None and not 0 < self.speeds[0] < self.speeds[1]:
+            raise ValueError(f"report speeds {self.speeds!r}: need 0 < low < high (rad/s)")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"report duration {self.duration!r} s: must be > 0")
+        if not (math.isfinite(self.exaggerate) and self.exaggerate > 0):
+            raise ValueError(f"report exaggerate {self.exaggerate!r}: must be > 0")
+
+
+def run_up_transient(case: Case, options: ReportOptions) -> Trajectory:
+    """The run-up, sampled from the dense output at 24 points a revolution or more (at
+    most 200 000 samples)."""
+    omega_c = case.critical_speed
+    ramp = options.run_up
+    if ramp is None and not case.motor:
+        ramp = SpeedProfile.ramp(0.3 * omega_c, case.operation.speed, 10.0)
+    fastest = max((*(ramp.speeds if ramp else ()), case.operation.speed))
+    turns = fastest * options.duration / (2 * math.pi)  # at the fastest speed throughout
+    samples = int(min(max(1501, math.ceil(24 * turns) + 1), 200_000))
+    return simulate(
+        case,
+        options.duration,
+        profile=ramp,
+        samples=samples,
+        options=IntegratorOptions(rtol=1e-8),
+    )
+
+
+def build_report(
+    case: Case,
+    path: str | Path,
+    *,
+    options: ReportOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """Compute the sections of ``options`` (default: all) and write the self-contained HTML
+    report to ``path``.
+
+    ``progress(step)`` is called before each step of :data:`REPORT_STEPS` that runs.
     """
+    chosen = options or ReportOptions()
+    wanted = set(chosen.sections)
 
     def step(name: str) -> None:
         if progress:
             progress(name)
 
-    frame = case.layout.torsional_damping_frame
     omega_c = case.critical_speed
-    step("equations")
-    equations = _equations_section(case)
-    errata = _markdown_table((files("ballbalancer") / "data" / "errata.md").read_text())
-
+    low, high = chosen.speeds or (0.3 * omega_c, 5.0 * omega_c)
+    parts: dict[str, str] = {}
+    if "equations" in wanted:
+        step("equations")
+        errata = _markdown_table((files("ballbalancer") / "data" / "errata.md").read_text())
+        parts["equations"] = f"<h2>Equations</h2>{_equations_section(case)}<h2>Errata</h2>{errata}"
     step("equilibria")
     found = find_equilibria(case)
     stable = min(found.stable, key=lambda e: e.whirl_radius) if found.stable else None
-
-    step("response curve")
-    curve = response_curve(case, np.linspace(0.3 * omega_c, 5.0 * omega_c, 160))
-
-    step("continuation")
-    branches = continuation(case, "operation.speed", 0.3 * omega_c, 5.0 * omega_c)
-
-    step("Campbell diagram")
-    speeds = np.linspace(0.3 * omega_c, 5.0 * omega_c, 40)
-    diagrams = [campbell(case, speeds, state) for state in ("rotor", "balanced")]
-
-    step("cycle branches")
-    cycles = cycles_section(case, branches, _svg)
-
-    step("run-up transient")
-    # a motor drives its own run-up (from drive.start_speed); otherwise a 10 s ramp
-    ramp = None if case.motor else SpeedProfile.ramp(0.3 * omega_c, case.operation.speed, 10.0)
-    run = simulate(case, 30.0, profile=ramp, samples=1501, options=IntegratorOptions(rtol=1e-8))
-
-    ends = outcome_section(run, _svg)
-
-    step("probability of balancing")
-    basins = basins_section(case, _svg)
-
-    step("3D view")
-    shown = stable if stable is not None else (found.equilibria[0] if found.equilibria else None)
-    if shown is not None:
-        view = plot_characteristic_3d(case, shown.coordinates, exaggerate=1.0)
-        view_html = view.to_html(
-            full_html=False, include_plotlyjs=True, div_id="view3d", config={"displaylogo": False}
+    if wanted & {"equilibria", "response"}:
+        step("response curve")
+        curve = response_curve(case, np.linspace(low, high, 160))
+        if "equilibria" in wanted:
+            parts["equilibria"] = _equilibria_part(case, found, stable, curve)
+        if "response" in wanted:
+            figure = _svg(plot_response(curve))
+            parts["response"] = (
+                f'<h2>Response versus speed</h2><div class="figure" id="fig-response">'
+                f"{figure}</div>"
+            )
+    if wanted & {"bifurcation", "cycles"}:
+        step("continuation")
+        branches = continuation(case, "operation.speed", low, high)
+        if "bifurcation" in wanted:
+            parts["bifurcation"] = _bifurcation_part(branches, omega_c)
+    if "campbell" in wanted:
+        step("Campbell diagram")
+        speeds = np.linspace(low, high, 40)
+        diagrams = [campbell(case, speeds, state) for state in ("rotor", "balanced")]
+        parts["campbell"] = _campbell_part(diagrams)
+    if "cycles" in wanted:
+        step("cycle branches")
+        parts["cycles"] = (
+            "<h2>Periodic orbits</h2><p>The cycles born at the Hopf points of the "
+            "continuation, by collocation, with their Floquet multipliers (stable: all but "
+            f"the trivial one inside the unit circle).</p>{cycles_section(case, branches, _svg)}"
         )
-        balls = _svg(plot_ball_positions(shown))
-    else:
-        view_html = "<p>No equilibrium: nothing to show.</p>"
-        balls = ""
-
+    if "run-up" in wanted:
+        step("run-up transient")
+        parts["run-up"] = _run_up_part(run_up_transient(case, chosen))
+    if "basins" in wanted:
+        step("probability of balancing")
+        parts["basins"] = f"<h2>Probability of balancing</h2>{basins_section(case, _svg)}"
+    if "3d" in wanted:
+        step("3D view")
+        parts["3d"] = _view_part(
+            case, stable or (found.equilibria[0] if found.equilibria else None), chosen.exaggerate
+        )
     step("writing")
-    bifurcations = "".join(
-        f"<li>{b.type.replace('_', ' ')} at ω = {b.parameter:.8g} rad/s "
-        f"({b.parameter / omega_c:.5g} ω_c), branch {b.branch}</li>"
-        for b in branches.bifurcations
-    )
+    body = "\n".join(parts[name] for name in REPORT_SECTIONS if name in parts)
+    page = _page(case, body)
+    path = Path(path)
+    path.write_text(page, encoding="utf-8")
+    return path
+
+
+def _page(case: Case, body: str) -> str:
+    frame = case.layout.torsional_damping_frame
+    stiffness = "sqrt(Σk_b/M)" if case.bearings else "sqrt(k/M)"
+    return f"""<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
+<title>ballbalancer report</title><style>{_STYLE}</style></head><body>
+<h1>Rotor with a skew-mounted automatic ball balancer</h1>
+<p class="note">ballbalancer {__version__}; {_frame_words(frame)}; ω_c = {stiffness} =
+{case.critical_speed:.6g} rad/s.</p>
+<h2>Case</h2>{_case_table(case)}
+{body}
+</body></html>"""
+
+
+def _equilibria_part(
+    case: Case, found: EquilibriumSet, stable: Equilibrium | None, curve: Any
+) -> str:
     without = curve.whirl_without_balancer.sel(
         operation_speed=case.operation.speed, method="nearest"
     ).item()
@@ -281,41 +385,57 @@ def build_report(
         if stable
         else "No stable equilibrium at this speed."
     )
-    page = f"""<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
-<title>ballbalancer report</title><style>{_STYLE}</style></head><body>
-<h1>Rotor with a skew-mounted automatic ball balancer</h1>
-<p class="note">ballbalancer {__version__}; {_frame_words(frame)}; ω_c = {
-        "sqrt(Σk_b/M)" if case.bearings else "sqrt(k/M)"
-    } = {omega_c:.6g} rad/s.</p>
-<h2>Case</h2>{_case_table(case)}
-<h2>Equations</h2>{equations}
-<h2>Errata</h2>{errata}
-<h2>Equilibria</h2><p>{html.escape(found.message)}. {summary}</p>{equilibria_table(found)}
-<div class="figure" id="fig-balls">{balls}</div>
-<h2>Response versus speed</h2><div class="figure" id="fig-response">{
-        _svg(plot_response(curve))
-    }</div>
-<h2>Bifurcation diagram</h2><p>{html.escape(branches.message)}</p><ul>{bifurcations}</ul>
-<div class="figure" id="fig-bifurcation">{_svg(plot_bifurcation(branches))}</div>
-<h2>Campbell diagram</h2><p>Natural frequencies in the fixed frame against speed, for the
-rotor alone and about the balanced state; critical speeds where a forward mode meets 1X: {
-        html.escape(_critical_words(diagrams))
-    }.</p><div class="figure" id="fig-campbell">{_svg(_campbell_figure(diagrams))}</div>
-<h2>Run-up transient</h2><p>{html.escape(run.describe_drive())}{
-        "" if run.driven else ", then constant"
-    };
-{html.escape(run.message)}.</p>
-<div class="figure" id="fig-transient">{_svg(plot_time_history(run))}</div>
-<div class="figure" id="fig-orbit">{_svg(plot_orbit(run))}</div>
-{ends}
-<h2>Periodic orbits</h2><p>The cycles born at the Hopf points of the continuation, by
-collocation, with their Floquet multipliers (stable: all but the trivial one inside the unit
-circle).</p>{cycles}
-<h2>Probability of balancing</h2>{basins}
-<h2>Geometric characteristic (3D)</h2><p>At the stable equilibrium: the perpendicular from
-each ball to the spin axis meets the track's central axis (d_i = 0, Eqs. 28–33). Drag to
-rotate, scroll to zoom.</p><div class="figure" id="fig-3d">{view_html}</div>
-</body></html>"""
-    path = Path(path)
-    path.write_text(page, encoding="utf-8")
-    return path
+    shown = stable or (found.equilibria[0] if found.equilibria else None)
+    balls = _svg(plot_ball_positions(shown)) if shown is not None else ""
+    return (
+        f"<h2>Equilibria</h2><p>{html.escape(found.message)}. {summary}</p>"
+        f'{equilibria_table(found)}<div class="figure" id="fig-balls">{balls}</div>'
+    )
+
+
+def _bifurcation_part(branches: BranchSet, omega_c: float) -> str:
+    items = "".join(
+        f"<li>{b.type.replace('_', ' ')} at ω = {b.parameter:.8g} rad/s "
+        f"({b.parameter / omega_c:.5g} ω_c), branch {b.branch}</li>"
+        for b in branches.bifurcations
+    )
+    return (
+        f"<h2>Bifurcation diagram</h2><p>{html.escape(branches.message)}</p><ul>{items}</ul>"
+        f'<div class="figure" id="fig-bifurcation">{_svg(plot_bifurcation(branches))}</div>'
+    )
+
+
+def _campbell_part(diagrams: list[CampbellDiagram]) -> str:
+    return (
+        "<h2>Campbell diagram</h2><p>Natural frequencies in the fixed frame against speed, "
+        "for the rotor alone and about the balanced state; critical speeds where a rotor "
+        f"mode meets 1X: {html.escape(_critical_words(diagrams))}.</p>"
+        f'<div class="figure" id="fig-campbell">{_svg(_campbell_figure(diagrams))}</div>'
+    )
+
+
+def _run_up_part(run: Trajectory) -> str:
+    then = "" if run.driven else ", then constant"
+    return (
+        f"<h2>Run-up transient</h2><p>{html.escape(run.describe_drive())}{then}; "
+        f"{html.escape(run.message)}.</p>"
+        f'<div class="figure" id="fig-transient">{_svg(plot_time_history(run))}</div>'
+        f'<div class="figure" id="fig-orbit">{_svg(plot_orbit(run))}</div>'
+        f"{outcome_section(run, _svg)}"
+    )
+
+
+def _view_part(case: Case, shown: Equilibrium | None, exaggerate: float) -> str:
+    if shown is None:
+        return "<h2>Geometric characteristic (3D)</h2><p>No equilibrium: nothing to show.</p>"
+    view = plot_characteristic_3d(case, shown.coordinates, exaggerate=exaggerate)
+    view_html = view.to_html(
+        full_html=False, include_plotlyjs=True, div_id="view3d", config={"displaylogo": False}
+    )
+    scale = "" if exaggerate == 1.0 else f" Whirl and tilt drawn {exaggerate:g}× larger."
+    return (
+        "<h2>Geometric characteristic (3D)</h2><p>At the stable equilibrium: the "
+        "perpendicular from each ball to the spin axis meets the track's central axis "
+        f"(d_i = 0, Eqs. 28–33). Drag to rotate, scroll to zoom.{scale}</p>"
+        f'<div class="figure" id="fig-3d">{view_html}</div>'
+    )
