@@ -57,7 +57,10 @@ def test_orbit_and_poincare_of_the_circulating_cycle() -> None:
     run = simulate(case, 300.0, samples=30001)
     orbit = shoot_orbit(case, run.final_state, 4.3436655)
     assert orbit is not None
-    cycle, section = plot_cycle(measure_orbit(case, orbit)), plot_poincare(run, skip=0.8)
+    cycle, section = (
+        plot_cycle(measure_orbit(case, orbit.state, orbit.period, orbit.turns)),
+        plot_poincare(run, skip=0.8),
+    )
     for fig in (cycle, section):
         assert not_blank(render_png(fig))
         labels_have_units(fig)

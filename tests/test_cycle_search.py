@@ -26,9 +26,9 @@ from ballbalancer import reference_case
 from ballbalancer.cli import app
 from ballbalancer.transient import (
     SpeedProfile,
+    ball_lattice_states,
     continue_cycle,
     cycles_at,
-    lattice_starts,
     refine_outcome,
     simulate,
 )
@@ -126,15 +126,15 @@ def test_a_run_started_near_the_unstable_cycle_leaves_it(past_the_pitchfork) -> 
     )
 
 
-def test_lattice_starts_keep_one_of_each_exchange() -> None:
+def test_the_ball_lattice_keeps_one_of_each_exchange() -> None:
     """k angles per track with C(k, 2) ≥ the count asked for; of two identical balls only
     the placings in increasing order, never on one spot: 4 asked, k = 4, six placings."""
     case = reference_case()
-    starts = lattice_starts(case, 4)
+    starts = ball_lattice_states(case, 4)
     assert starts.shape == (6, 2 * case.layout.size)
     assert np.all(np.diff(starts[:, 5:7], axis=1) > 0)
     assert np.all(starts[:, :5] == 0) and np.all(starts[:, 7:] == 0)
-    assert lattice_starts(case, 16).shape[0] == 21  # k = 7
+    assert ball_lattice_states(case, 16).shape[0] == 21  # k = 7
 
 
 def test_cycles_command_lists_the_ways(tmp_path) -> None:

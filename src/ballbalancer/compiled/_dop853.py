@@ -44,12 +44,13 @@ __all__ = [
     "TABLEAU_C",
     "combine_stages",
     "error_norm",
+    "first_step",
     "integrate",
     "step_factor",
-    "rms",
     "speed_at",
     "spin_angle",
     "torque_samples",
+    "trial_step",
 ]
 
 
@@ -208,11 +209,42 @@ def combine_stages(stages, weights, h, y, out):
 
 
 @jit(internal=True)
-def rms(x, scale):
+def _rms(x, scale):
     total = 0.0
     for i in range(x.shape[0]):
         total += (x[i] / scale[i]) ** 2
     return np.sqrt(total / x.shape[0])
+
+
+@jit(internal=True)
+def trial_step(y, f, steps, span, scale, work):
+    """SciPy's ``select_initial_step``, first half: the trial step h₀ (at most ``span``)
+    from the norms of y and f; ``work`` receives y + h₀ f, where the caller evaluates f
+    next, and ``scale`` the error weights."""
+    for i in range(y.shape[0]):
+        scale[i] = steps.atol[i] + abs(y[i]) * steps.rtol
+    d0 = _rms(y, scale)
+    d1 = _rms(f, scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, span)
+    for i in range(y.shape[0]):
+        work[i] = y[i] + h0 * f[i]
+    return h0
+
+
+@jit(internal=True)
+def first_step(f, f_trial, h0, steps, span, scale, work):
+    """SciPy's ``select_initial_step``, second half: the first step from f, f at the trial
+    point (``f_trial``) and h₀ of :func:`trial_step` (``work``: scratch)."""
+    for i in range(f.shape[0]):
+        work[i] = f_trial[i] - f[i]
+    d1 = _rms(f, scale)
+    d2 = _rms(work, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, span, steps.max_step)
 
 
 @jit(inline=True)
@@ -352,24 +384,10 @@ def integrate(
     if steps.first_step > 0.0:
         h_abs = steps.first_step
     else:  # select_initial_step of SciPy (Hairer et al., Sec. II.4)
-        for i in range(size):
-            scale[i] = steps.atol[i] + abs(y[i]) * steps.rtol
-        d0 = rms(y, scale)
-        d1 = rms(f, scale)
-        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h0 = min(h0, abs(segment_end - t))
-        for i in range(size):
-            work[i] = y[i] + h0 * f[i]
+        h0 = trial_step(y, f, steps, abs(segment_end - t), scale, work)
         _fun(kernels, t + h0, work, local, profile, f_new, scratch, drive, contact)
         nfev += 1
-        for i in range(size):
-            err5[i] = f_new[i] - f[i]
-        d2 = rms(err5, scale) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-        h_abs = min(100.0 * h0, h1, abs(segment_end - t), steps.max_step)
+        h_abs = first_step(f, f_new, h0, steps, abs(segment_end - t), scale, err5)
     while t < t_end:
         if accepted >= steps.max_steps:
             status = IntegratorStatus.MAX_STEPS

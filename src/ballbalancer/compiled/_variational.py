@@ -27,8 +27,9 @@ from ._dop853 import (
     TABLEAU_C,
     combine_stages,
     error_norm,
-    rms,
+    first_step,
     step_factor,
+    trial_step,
 )
 from ._integration import Integration
 from ._jit import jit
@@ -112,24 +113,10 @@ def variational_flow(kernels, y, t_end, p, phase_slot, phase0, steps, phi):
     if steps.first_step > 0.0:
         h_abs = steps.first_step
     else:  # select_initial_step of SciPy, as in _dop853.integrate
-        for i in range(n):
-            scale[i] = steps.atol[i] + abs(z[i]) * steps.rtol
-        d0 = rms(z, scale)
-        d1 = rms(f, scale)
-        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h0 = min(h0, t_end)
-        for i in range(n):
-            work_z[i] = z[i] + h0 * f[i]
+        h0 = trial_step(z, f, steps, t_end, scale, work_z)
         _augmented_rhs(kernels, h0, work_z, local, phase_slot, phase0, omega, f_new, work)
         nfev += 1
-        for i in range(n):
-            err5[i] = f_new[i] - f[i]
-        d2 = rms(err5, scale) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-        h_abs = min(100.0 * h0, h1, t_end, steps.max_step)
+        h_abs = first_step(f, f_new, h0, steps, t_end, scale, err5)
     while t < t_end:
         if accepted >= steps.max_steps:
             return Integration(IntegratorStatus.MAX_STEPS, t, 0, nfev, accepted, rejected, -1.0)

@@ -22,7 +22,6 @@ from ..transient import (
     hopf_cycle_branch,
     measure_orbit,
     refine_outcome,
-    shoot_orbit,
 )
 
 __all__ = ["basins_section", "cycles_section", "outcome_section"]
@@ -72,15 +71,14 @@ def outcome_section(run: Trajectory, svg: Callable[[Figure], str]) -> str:
     words = f"<p>The run-up ends {html.escape(refined.kind.replace('_', ' '))}: " + (
         f"{html.escape(refined.message)}.</p>"
     )
-    if refined.kind != "periodic" or refined.state is None:
-        return words
+    if refined.kind != "periodic" or refined.state is None or refined.ball_drift_rates is None:
+        return words  # not periodic, or shooting did not refine it
     case = run.case.with_overrides({"operation.speed": float(run.omega[-1])})
-    orbit = shoot_orbit(case, np.array(refined.state), refined.period)
-    if orbit is None:
-        return words
+    turns = np.round(np.asarray(refined.ball_drift_rates) * refined.period / (2 * np.pi))
+    lap = measure_orbit(case, np.array(refined.state), refined.period, turns)
     return (
         words
-        + f'<div class="figure" id="fig-cycle">{svg(plot_cycle(measure_orbit(case, orbit)))}</div>'
+        + f'<div class="figure" id="fig-cycle">{svg(plot_cycle(lap))}</div>'
         + f'<div class="figure" id="fig-poincare">{svg(plot_poincare(run))}</div>'
     )
 

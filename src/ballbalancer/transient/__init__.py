@@ -20,8 +20,8 @@ from ._cycle_branch import hopf_cycle_branch as hopf_cycle_branch
 from ._cycle_continuation import continue_cycle as continue_cycle
 from ._cycle_search import cycles_at as cycles_at
 from ._cycles import CycleSet as CycleSet
+from ._cycles import ball_lattice_states as ball_lattice_states
 from ._cycles import find_cycles as find_cycles
-from ._cycles import lattice_starts as lattice_starts
 from ._extend import simulate_until_settled as simulate_until_settled
 from ._orbit import OrbitFlow as OrbitFlow
 from ._orbit import OrbitMeasures as OrbitMeasures

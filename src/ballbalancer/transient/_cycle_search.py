@@ -1,7 +1,7 @@
 r"""Every periodic orbit at a case's own parameters, found three ways: :func:`cycles_at`.
 
 1. **Transients** at the case's speed from a lattice of ball positions
-   (:func:`lattice_starts`), each run until it rests or repeats, its periodic ends refined
+   (:func:`ball_lattice_states`), each run until it rests or repeats, its periodic ends refined
    by shooting (:func:`~._cycles.transient_cycles`).  These find the attracting cycles.
 2. **Hopf branches.**  The equilibria are continued in speed over ω(1 ± ``window``); the
    cycles born at each Hopf point there (:func:`~._cycle_branch.hopf_cycle_branch`, by
@@ -32,7 +32,7 @@ from .._status import RESULTS
 from ..case import Case
 from ._basins import BasinOptions
 from ._cycle_shooting import shooting_branch
-from ._cycles import CycleSet, lattice_starts, transient_cycles
+from ._cycles import CycleSet, ball_lattice_states, transient_cycles
 from ._orbit import measure_orbit, shoot_orbit
 from ._outcome import Outcome, periodic_outcome
 
@@ -55,7 +55,9 @@ def _polished(case: Case, state: np.ndarray, period: float) -> Outcome | None:
     if orbit is None:
         return None
     message = f"a {orbit.stability} periodic orbit of period {orbit.period:.8g} s"
-    return periodic_outcome(orbit, measure_orbit(case, orbit), message)
+    return periodic_outcome(
+        orbit, measure_orbit(case, orbit.state, orbit.period, orbit.turns), message
+    )
 
 
 def _invariants(orbit: Outcome) -> np.ndarray:
@@ -114,7 +116,9 @@ def cycles_at(
     notes: list[str] = []
     failed = 0
     options = BasinOptions(samples=max(starts, 1), limit=limit)
-    lattice = lattice_starts(case, starts) if transients else np.zeros((0, 2 * case.layout.size))
+    lattice = (
+        ball_lattice_states(case, starts) if transients else np.zeros((0, 2 * case.layout.size))
+    )
     say(f"transients from {len(lattice)} lattice starts")
     found = transient_cycles(case, lattice, options)
     for orbit, runs in zip(found.cycles, found.runs, strict=True):
@@ -131,7 +135,7 @@ def cycles_at(
     for share in nearby:
         near = case.with_overrides({_SPEED: speed * (1 + share)})
         say(f"transients at {near.operation.speed:.6g} rad/s")
-        there = transient_cycles(near, lattice_starts(near, max(4, starts // 4)), options)
+        there = transient_cycles(near, ball_lattice_states(near, max(4, starts // 4)), options)
         for orbit in there.cycles:
             assert orbit.state is not None
             traced = _traced(near, orbit.state, orbit.period, speed, points, None)

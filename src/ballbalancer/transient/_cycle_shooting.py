@@ -23,7 +23,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import Case
 from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
-from ._orbit import OrbitFlow, PeriodicOrbit, floquet_label, measure_orbit
+from ._orbit import OrbitFlow, measure_orbit
 
 __all__ = ["shooting_branch"]
 
@@ -124,10 +124,8 @@ class _Shooting:
         y, period, mu = self.unpack(cycle.x)
         multipliers = np.linalg.eigvals(cycle.phi)
         multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-        label = floquet_label(multipliers)
-        orbit = PeriodicOrbit(y, period, cycle.turns, multipliers, label, cycle.residual)
         at = case.with_overrides({self.key: mu})
-        whirl = measure_orbit(at, orbit).max_whirl
+        whirl = measure_orbit(at, y, period, cycle.turns).max_whirl
         return CycleRow(mu, 0.0, period, whirl, y, multipliers)
 
 

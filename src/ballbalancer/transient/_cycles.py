@@ -1,7 +1,7 @@
 """The periodic orbits a case's runs end on: :func:`find_cycles`.
 
 Runs from random ball positions (the starts of :func:`~._basins.random_starts`) or from a
-lattice of them (:func:`lattice_starts`) go on, in doubling pieces, until they rest or
+lattice of them (:func:`ball_lattice_states`) go on, in doubling pieces, until they rest or
 repeat (:mod:`._basins`); each periodic end is refined by shooting
 (:func:`~._outcome.refine_outcome`: period, Floquet multipliers, measures), and orbits that
 agree in period, mean whirl and ball drift rates (1e-5 relative) are one.
@@ -23,7 +23,7 @@ from ._basins import BasinOptions, random_starts, run_to_rest_or_repeat
 from ._outcome import Outcome, refine_outcome
 from ._setup import initial_state, named_state
 
-__all__ = ["CycleSet", "find_cycles", "lattice_starts", "transient_cycles"]
+__all__ = ["CycleSet", "find_cycles", "ball_lattice_states", "transient_cycles"]
 
 _SAME = 1e-5  # relative agreement of two orbits' invariants
 
@@ -82,7 +82,7 @@ def _invariants(orbit: Outcome) -> np.ndarray:
     return np.concatenate([[orbit.period, orbit.mean_whirl], np.asarray(orbit.ball_drift_rates)])
 
 
-def lattice_starts(case: Case, count: int) -> np.ndarray:
+def ball_lattice_states(case: Case, count: int) -> np.ndarray:
     """Initial states with the rotor at rest at the origin and the balls on a lattice of k
     angles per track, 2π j/k + π/(3k) (off the symmetric placings): the balls of one plane
     take distinct angles in increasing order (exchanging two identical balls gives the same

@@ -226,15 +226,18 @@ class OrbitMeasures:
     states: np.ndarray
 
 
-def measure_orbit(case: Case, orbit: PeriodicOrbit, samples: int = 401) -> OrbitMeasures:
-    """The measures of ``orbit`` (a cycle of ``case`` at its speed) from one period of the
-    compiled flow sampled ``samples`` times."""
+def measure_orbit(
+    case: Case, state: np.ndarray, period: float, turns: np.ndarray, samples: int = 401
+) -> OrbitMeasures:
+    """The measures of the orbit through ``state`` (a cycle of ``case`` at its speed) of
+    ``period`` with ``turns`` whole turns of each ball, from one period of the compiled
+    flow sampled ``samples`` times."""
     from ._simulate import simulate
 
     lap = simulate(
         case,
-        orbit.period,
-        initial=np.array(orbit.state),
+        period,
+        initial=np.array(state),
         profile=SpeedProfile.constant(case.operation.speed),
         samples=samples,
     )
@@ -242,9 +245,9 @@ def measure_orbit(case: Case, orbit: PeriodicOrbit, samples: int = 401) -> Orbit
     tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
     return OrbitMeasures(
         float(whirl.max()),
-        float(np.trapezoid(whirl, lap.times) / orbit.period),
+        float(np.trapezoid(whirl, lap.times) / period),
         float(tilt.max()),
-        2 * math.pi * np.asarray(orbit.turns) / orbit.period,
+        2 * math.pi * np.asarray(turns) / period,
         np.asarray(lap.times),
         np.asarray(lap.states),
     )

@@ -268,7 +268,9 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         f"{orbit.residual:.1e}; largest {'nontrivial ' if orbit.autonomous else ''}Floquet "
         f"multiplier {largest:.4g})"
     )
-    return periodic_outcome(orbit, measure_orbit(case, orbit), message)
+    return periodic_outcome(
+        orbit, measure_orbit(case, orbit.state, orbit.period, orbit.turns), message
+    )
 
 
 def periodic_outcome(orbit: PeriodicOrbit, measures: OrbitMeasures, message: str) -> Outcome:

@@ -30,7 +30,7 @@ import numpy as np
 from .._results import ReadOnlyArrays
 from .._status import RESULTS
 from ..case import Case
-from ._cycles import lattice_starts
+from ._cycles import ball_lattice_states
 from ._orbit import PeriodicOrbit, measure_orbit, shoot_orbit
 from ._profile import SpeedProfile
 from ._setup import named_state, state_scales
@@ -112,7 +112,7 @@ class SteadySet:
 
 
 def _steady(case: Case, orbit: PeriodicOrbit, source: str) -> SteadyState:
-    measures = measure_orbit(case, orbit)
+    measures = measure_orbit(case, orbit.state, orbit.period, orbit.turns)
     return SteadyState(
         orbit.state,
         orbit.period,
@@ -189,7 +189,7 @@ def steady_states(
         relaxed = _relaxed(case, y0, relax)
         if relaxed is None or not keep(relaxed, f"equilibrium #{k}, after {relax} periods"):
             failed += 1
-    lattice = lattice_starts(case, starts) if starts else np.zeros((0, size))
+    lattice = ball_lattice_states(case, starts) if starts else np.zeros((0, size))
     for k, y0 in enumerate(lattice, start=1):
         say(f"run {k} of {len(lattice)} from the lattice")
         relaxed = _relaxed(case, y0, relax)
@@ -247,7 +247,7 @@ def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 2
             break
         rows.append(orbit)
         speeds.append(speed)
-        whirls.append(measure_orbit(at, orbit).max_whirl)
+        whirls.append(measure_orbit(at, orbit.state, orbit.period, orbit.turns).max_whirl)
         if math.isclose(speed, to, rel_tol=1e-12) or (speed - to) * step >= 0:
             break
         speed = min(speed + step, to) if step > 0 else max(speed + step, to)
