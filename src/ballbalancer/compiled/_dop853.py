@@ -305,25 +305,27 @@ def _segment_end(profile, t, t_end):
 
 
 @jit(internal=True)
-def error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3):
-    """DOP853's combined 5th/3rd-order error estimate of the step just taken."""
-    size = y.shape[0]
-    for i in range(size):
+def error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3, first, last):
+    """DOP853's combined 5th/3rd-order error estimate of the step just taken, over the
+    components ``first`` … ``last − 1`` of y."""
+    size = last - first
+    for i in range(first, last):
         err5[i] = 0.0
         err3[i] = 0.0
     for j in range(N_STAGES + 1):
-        for i in range(size):
+        for i in range(first, last):
             err5[i] += stages[j, i] * _E5[j]
             err3[i] += stages[j, i] * _E3[j]
     norm5 = 0.0
     norm3 = 0.0
-    for i in range(size):
+    for i in range(first, last):
         scale[i] = steps.atol[i] + max(abs(y[i]), abs(y_new[i])) * steps.rtol
         norm5 += (err5[i] / scale[i]) ** 2
         norm3 += (err3[i] / scale[i]) ** 2
-    if norm5 == 0.0 and norm3 == 0.0:
+    total = (norm5 + 0.01 * norm3) * size
+    if norm5 == 0.0 or total == 0.0:  # (an estimate that underflows to zero)
         return 0.0
-    return h_abs * norm5 / np.sqrt((norm5 + 0.01 * norm3) * size)
+    return h_abs * norm5 / np.sqrt(total)
 
 
 @jit
@@ -428,7 +430,7 @@ def integrate(
             nfev += N_STAGES
             for i in range(size):
                 stages[N_STAGES, i] = f_new[i]
-            norm = error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3)
+            norm = error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3, 0, y.shape[0])
             accept, factor = step_factor(norm, step_rejected)
             h_abs *= factor
             if accept:

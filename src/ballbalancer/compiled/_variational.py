@@ -8,8 +8,11 @@ Floquet multipliers, and [Φ − I, dy/dt] is the exact Jacobian of the shooting
 A time-periodic layout gets its spin angle φ = ω t in ``p[phase_slot]`` (−1: none).
 
 The stepper is the DOP853 of :mod:`._dop853` (the same tableau, step-size control and
-initial step), on the augmented state z = (y, Φ row by row), its error norm over all
-of z with the tolerances of ``steps.atol`` (one per component of z).
+initial step) on the augmented state z = (y, Φ row by row), with the tolerances of
+``steps.atol`` (one per component of z).  The error norms of y and of Φ are taken apart,
+and a step must pass both: one norm over all of z would let the 4s² entries of Φ drown
+the 2s of y.  dΦ_u/dt = G Φ is one small matrix product, G = M⁻¹ [Jq, Ju] solved for all
+its columns at once.
 """
 
 from __future__ import annotations
@@ -42,9 +45,35 @@ _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vec
 
 
 @jit(internal=True)
+def _gain(factor, jq, ju, gain):
+    """G = M⁻¹ [Jq, Ju] with the Cholesky factor L of M: L Lᵀ G = [Jq, Ju] solved for all
+    2s columns at once, row by row (the rows contiguous)."""
+    size, width = gain.shape
+    for i in range(size):
+        for j in range(size):
+            gain[i, j] = jq[i, j]
+            gain[i, size + j] = ju[i, j]
+        for k in range(i):
+            weight = factor[i, k]
+            for j in range(width):
+                gain[i, j] -= weight * gain[k, j]
+        inverse = 1.0 / factor[i, i]
+        for j in range(width):
+            gain[i, j] *= inverse
+    for i in range(size - 1, -1, -1):
+        for k in range(i + 1, size):
+            weight = factor[k, i]
+            for j in range(width):
+                gain[i, j] -= weight * gain[k, j]
+        inverse = 1.0 / factor[i, i]
+        for j in range(width):
+            gain[i, j] *= inverse
+
+
+@jit(internal=True)
 def _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, dz, work):
     """dz/dt of z = (q, u, Φ); False if M(q) is not positive definite."""
-    q, u, acc, mass, forcing, factor, jq, ju, column, solved = work
+    q, u, acc, mass, forcing, factor, jq, ju, gain = work
     size = q.shape[0]
     width = 2 * size
     if phase_slot >= 0:
@@ -60,17 +89,12 @@ def _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, dz, work):
     for i in range(size):
         dz[i] = u[i]
         dz[size + i] = acc[i]
-    for j in range(width):  # column j of Φ: dΦ_q = Φ_u, dΦ_u = M⁻¹ (Jq Φ_q + Ju Φ_u)
-        for i in range(size):
-            total = 0.0
-            for k in range(size):
-                total += jq[i, k] * z[width + k * width + j]
-                total += ju[i, k] * z[width + (size + k) * width + j]
-            column[i] = total
-            dz[width + i * width + j] = z[width + (size + i) * width + j]
-        cholesky_substitute(factor, column, solved)
-        for i in range(size):
-            dz[width + (size + i) * width + j] = solved[i]
+    _gain(factor, jq, ju, gain)
+    rates = width + size * width  # Φ's rows: Φ_q (s rows), then Φ_u (s rows)
+    for i in range(width, rates):  # dΦ_q = Φ_u
+        dz[i] = z[size * width + i]
+    phi = z[width:].reshape((width, width))
+    np.dot(gain, phi, dz[rates:].reshape((size, width)))  # dΦ_u = G Φ
     return True
 
 
@@ -95,8 +119,7 @@ def variational_flow(kernels, y, t_end, p, phase_slot, phase0, steps, phi):
         np.empty((size, size)),
         np.empty((size, size)),
         np.empty((size, size)),
-        np.empty(size),
-        np.empty(size),
+        np.empty((size, width)),
     )
     z = np.zeros(n)
     for i in range(width):
@@ -156,7 +179,10 @@ def variational_flow(kernels, y, t_end, p, phase_slot, phase0, steps, phi):
             nfev += N_STAGES
             for i in range(n):
                 stages[N_STAGES, i] = f_new[i]
-            norm = error_norm(stages, z, z_new, h_abs, steps, scale, err5, err3)
+            norm = max(
+                error_norm(stages, z, z_new, h_abs, steps, scale, err5, err3, 0, width),
+                error_norm(stages, z, z_new, h_abs, steps, scale, err5, err3, width, n),
+            )
             accept, factor = step_factor(norm, step_rejected)
             h_abs *= factor
             if accept:

@@ -52,7 +52,7 @@ def _warm_integrator(model: CompiledModel, motor: bool, touching: bool) -> None:
     width = 2 * model.size + (2 if motor else 0)
     p = np.ones(len(model.layout.parameter_names()))
     profile = SpeedTable(np.zeros(1), np.ones(1), -1)
-    steps = StepControl(1e-8, np.ones(width), np.inf, 1e-3, 1)
+    steps = StepControl(1e-8, np.ones(width + width * width), np.inf, 1e-3, 1)
     settle = SettleControl(np.ones(width), 1.0, False, np.full(width, np.inf))
     empty = np.zeros(0)
     drive = MotorDrive(1.0, 0.0, 1.0, 0.0, empty, empty) if motor else None

@@ -9,9 +9,12 @@ times the number of turns asked for, and every component of y₀ free.
 
 Newton's Jacobian is exact: [Φ(T) − I, F(y(T))] with the monodromy matrix Φ(T) = ∂φ_T/∂y₀
 integrated with the flow (:meth:`~ballbalancer.compiled.CompiledModel.variational_flow`,
-the compiled DOP853 at rtol 1e-10).  At the converged orbit, Φ(T)'s eigenvalues are the
-Floquet multipliers; one of them is 1 for an autonomous orbit (the flow along it).
-Stable: every other multiplier inside the unit circle (all of them, for a forced orbit).
+the compiled DOP853 at rtol 1e-10) at every step, so that the residual and Φ(T) are those
+of one discrete flow and at the converged orbit one multiplier is 1 to ~1e-12 (chord steps
+with the cheaper flow of the state alone left it at 1.5e-9 on the reference rotor's Hopf
+cycle).  At the converged orbit, Φ(T)'s eigenvalues are the Floquet multipliers; one of
+them is 1 for an autonomous orbit (the flow along it).  Stable: every other multiplier
+inside the unit circle (all of them, for a forced orbit).
 """
 
 from __future__ import annotations
@@ -43,6 +46,12 @@ __all__ = [
 #: rotor's circulating orbit (T = 4.34 s) the flow closes the orbit to 3e-11 (scaled) and
 #: the trivial multiplier is 1 to 3e-12 at 1e-10; at 1e-12, to 3e-11 and 1e-12 (2× the time).
 FLOW_RTOL = 1e-10
+#: The absolute tolerance of Φ's entries, scaled (Φ_ij s_j/s_i); Φ's error norm is kept
+#: apart from the state's, and a step must pass both.  On the reference rotor's Hopf cycle
+#: (T = 6.05 s) Φ is then within 2e-10 of Φ at rtol 1e-13 over 1 ms … 6 s, with 1404 steps
+#: for the period (1784 with 1e-13 and one norm over y and Φ; 1209 with y alone, where
+#: Φ over the first steps is wrong by 2 %: the fast modes that y hardly excites).
+PHI_ATOL = 1e-11
 _MAX_NEWTON = 12
 _OMEGA = PARAMETERS["operation.speed"].index
 #: A multiplier this close to the unit circle is neither inside nor outside: ``marginal``.
@@ -67,13 +76,12 @@ class OrbitFlow:
         self.scale = state_scales(case, max(case.operation.speed, 1.0))
         self.phase_slot = phase_slot(case)
         self.size = case.layout.size
-        tol = FLOW_RTOL * 1e-3
-        atol = np.concatenate(
-            [tol * self.scale, (tol * np.outer(self.scale, 1 / self.scale)).ravel()]
-        )
-        self.steps = StepControl(FLOW_RTOL, atol, math.inf, 0.0, 10_000_000)
         width = 2 * self.size
-        self._state_steps = self.steps._replace(atol=atol[:width])
+        atol = FLOW_RTOL * 1e-3 * self.scale
+        relative = np.outer(self.scale, 1 / self.scale).ravel()
+        phi_atol = np.concatenate([atol, PHI_ATOL * relative])
+        self.steps = StepControl(FLOW_RTOL, phi_atol, math.inf, 0.0, 10_000_000)
+        self._state_steps = self.steps._replace(atol=atol)
         never = np.full(width, np.inf)
         self._settle = SettleControl(never, math.inf, False, never)
 
