@@ -337,7 +337,8 @@ class Balancer(Section):
     ball_damping: float = quantity(
         "c_b",
         "ball_damping",
-        "viscous damping c_b of a ball relative to the track (torque per relative angular speed)",
+        "viscous damping c_b of a ball relative to the track (torque per relative angular "
+        "speed; a linear damper of c N s/m at the track radius R gives c_b = c R^2)",
         bounds=NON_NEGATIVE,
     )
     axial_offset: float = _offset("e_z", "axial offset e_z of the track centre from G")

@@ -50,7 +50,7 @@ def default_ball_angles(
         spread = n > 8 or (delta is not None and n > 1 and math.radians(45.0) <= delta)
         steps.append(360.0 / n if spread else 45.0)
     angles = [np.radians(30.0 + step * np.arange(n)) for n, step in zip(planes, steps, strict=True)]
-    return np.concatenate(angles or [[]])
+    return np.concatenate(angles) if angles else np.zeros(0)
 
 
 def initial_state(
