@@ -10,6 +10,9 @@ from ._branches import ContinuationOptions as ContinuationOptions
 from ._campbell import KINDS as KINDS
 from ._campbell import CampbellDiagram as CampbellDiagram
 from ._campbell import campbell as campbell
+from ._codim2 import BifurcationCurve as BifurcationCurve
+from ._codim2 import CurvePoint as CurvePoint
+from ._codim2 import bifurcation_curve as bifurcation_curve
 from ._contact import CONTACT_EVENTS as CONTACT_EVENTS
 from ._contact import ContactPairs as ContactPairs
 from ._contact import contact_pairs as contact_pairs

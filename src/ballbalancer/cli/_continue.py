@@ -26,6 +26,7 @@ from ._common import (
     speed_units,
     wide_console,
 )
+from ._curves import draw_curves, parse_span, two_parameter_curves
 from ._values import parse_parameter_value
 
 if TYPE_CHECKING:
@@ -64,13 +65,37 @@ def continue_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write branches as NetCDF.")] = None,
     units: SpeedUnitsOption = None,
+    second: Annotated[
+        str | None,
+        typer.Option(
+            "--second",
+            metavar="KEY=LOW:HIGH",
+            help="Continue every fold and Hopf point in (--param, KEY) from LOW to HIGH.",
+        ),
+    ] = None,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="With --second: draw the curves (PNG, SVG)."),
+    ] = None,
+    chart: Annotated[
+        int,
+        typer.Option("--chart", help="With --plot: an N × N stability chart behind the curves."),
+    ] = 0,
 ) -> None:
-    """Follow every branch of equilibria in one parameter; folds, Hopf and branch points."""
+    """Follow every branch of equilibria in one parameter; folds, Hopf and branch points.
+    With --second, continue each fold and Hopf point in two parameters (its curve, with
+    its Bogdanov–Takens, cusp and generalized Hopf points)."""
     from ..analysis import ContinuationOptions, continuation
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
     check_output_file(out, "--out")
+    if (plot is not None or chart) and second is None:
+        fail("--plot and --chart draw the curves of --second: give --second KEY=LOW:HIGH")
+    if chart < 0 or chart == 1 or chart > 200:
+        fail(f"--chart {chart}: must be 0 (none) or a grid size from 2 to 200")
+    check_output_file(plot, "--plot")
+    span = None if second is None else parse_span(second, "--second")
     try:
         low = parse_parameter_value(param, start, "--from")
         high = parse_parameter_value(param, stop, "--to")
@@ -80,6 +105,7 @@ def continue_command(
             )
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    curves = [] if span is None else two_parameter_curves(found, param, span)
     if out is not None:
         try:
             found.to_xarray().to_netcdf(out, engine="scipy")
@@ -90,8 +116,15 @@ def continue_command(
     def show(value: float, digits: int = 10) -> str:
         return show_speed(value, shown, digits) if speedy else f"{value:.{digits}g}"
 
+    if plot is not None:
+        draw_curves(
+            loaded, curves, (param, low, high), span, chart, plot, shown if speedy else None
+        )
     if as_json:
-        typer.echo(json.dumps({**found.to_dict(), "display_units": shown if speedy else None}))
+        extra = {"curves": [c.to_dict() for c in curves]} if span is not None else {}
+        typer.echo(
+            json.dumps({**found.to_dict(), **extra, "display_units": shown if speedy else None})
+        )
     else:
         console = wide_console()
         console.print(branches_table(found, lambda v: show(v, 6)))
@@ -105,6 +138,8 @@ def continue_command(
             )
         for onset in found.balanced_onsets():
             console.print(f"the balanced state becomes stable at {found.parameter} = {show(onset)}")
+        for curve in curves:
+            console.print(escape(f"{curve.kind} curve: {curve.message}"))
         console.print(f"status: {found.status.name} — {found.message} ({found.wall_time:.2f} s)")
     if not found.status.success:
         raise typer.Exit(code=1)

@@ -8,6 +8,7 @@ from ._cycles import plot_pareto as plot_pareto
 from ._cycles import plot_poincare as plot_poincare
 from ._figures import plot_ball_positions as plot_ball_positions
 from ._figures import plot_bifurcation as plot_bifurcation
+from ._figures import plot_bifurcation_curves as plot_bifurcation_curves
 from ._figures import plot_campbell as plot_campbell
 from ._figures import plot_orbit as plot_orbit
 from ._figures import plot_response as plot_response

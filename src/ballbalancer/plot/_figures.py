@@ -13,22 +13,25 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.projections.polar import PolarAxes
 
-    from ..analysis import BranchSet, CampbellDiagram, Equilibrium
+    from ..analysis import BifurcationCurve, BranchSet, CampbellDiagram, Equilibrium
     from ..transient import Trajectory
 
 __all__ = [
     "MARGINAL_COLOUR",
     "STABLE_COLOUR",
     "UNSTABLE_COLOUR",
+    "axis_label",
     "new_axes",
     "plot_ball_positions",
     "plot_bifurcation",
+    "plot_bifurcation_curves",
     "plot_campbell",
     "plot_orbit",
     "plot_response",
@@ -161,9 +164,68 @@ def plot_stability_map(
             colors="w",
             linewidths=1.5,
         )
-    ax.set_xlabel(f"{str(x_dim).replace('_', '.', 1)} [SI]")
-    ax.set_ylabel(f"{str(y_dim).replace('_', '.', 1)} [SI]")
+    ax.set_xlabel(axis_label(str(x_dim).replace("_", ".", 1)))
+    ax.set_ylabel(axis_label(str(y_dim).replace("_", ".", 1)))
     ax.set_title("Stable balanced state: inside the white line")
+    return fig
+
+
+def axis_label(key: str, scale: float = 1.0, unit: str | None = None) -> str:
+    """``key [unit]``: the registry's unit of the parameter ``key`` (values in SI), or
+    ``unit`` for values shown multiplied by ``scale``."""
+    from ..case import parameter
+
+    shown = unit if unit is not None else parameter(key).unit
+    return f"{key} [{shown}]" if shown else key
+
+
+_CHART_COLOUR = "#c7e9c0"
+_CURVE_STYLES = {"hopf": ("-", "#d62728", "Hopf"), "fold": ("--", "#1f77b4", "fold")}
+_POINT_MARKERS = {"generalized_hopf": "s", "bogdanov_takens": "D", "cusp": "^"}
+
+
+def plot_bifurcation_curves(
+    curves: Sequence[BifurcationCurve],
+    chart: xr.Dataset | None = None,
+    ax: Axes | None = None,
+    scale: float = 1.0,
+    unit: str | None = None,
+) -> Figure:
+    """Fold and Hopf curves in their two parameters (x: the first, shown × ``scale`` in
+    ``unit``; y: the second), their codimension-two points marked, over an optional
+    stability chart (:func:`~ballbalancer.analysis.stability_map` on the same two
+    parameters, y × x): shaded where a stable balanced state exists."""
+    fig, ax = new_axes(ax)
+    if chart is not None:
+        y_dim, x_dim = chart["balanced_stable_exists"].dims
+        ax.pcolormesh(
+            chart[x_dim].values * scale,
+            chart[y_dim].values,
+            chart["balanced_stable_exists"].values,
+            shading="auto",
+            cmap=ListedColormap(["white", _CHART_COLOUR]),
+            vmin=0.0,
+            vmax=1.0,
+        )
+        ax.plot([], [], "s", color=_CHART_COLOUR, label="a stable balanced state exists")
+    for kind in ("hopf", "fold"):
+        style, colour, name = _CURVE_STYLES[kind]
+        for k, curve in enumerate(c for c in curves if c.kind == kind):
+            label = f"{name} curve" if k == 0 else None
+            ax.plot(curve.first * scale, curve.second, ls=style, color=colour, label=label)
+    marked: set[str] = set()
+    for curve in curves:
+        for point in curve.special:
+            label = None if point.type in marked else point.type.replace("_", "–")
+            marked.add(point.type)
+            marker = _POINT_MARKERS.get(point.type, "o")
+            ax.plot(point.first * scale, point.second, marker, color="k", ls="none", label=label)
+    if curves:
+        keys = curves[0].keys
+        ax.set_xlabel(axis_label(keys[0], scale, unit))
+        ax.set_ylabel(axis_label(keys[1]))
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title("Two-parameter bifurcation curves")
     return fig
 
 

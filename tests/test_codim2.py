@@ -1,0 +1,140 @@
+"""Two-parameter curves of fold and Hopf points, continued on their defining systems
+(``analysis._codim2``), checked against one-parameter continuation at fixed values of the
+second parameter, and their codimension-two points against the spectrum there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ballbalancer import continuation, reference_case
+from ballbalancer.analysis import bifurcation_curve
+
+SPEED = "operation.speed"
+
+
+@pytest.fixture(scope="module")
+def points():
+    """The reference rotor's fold (83.6 rad/s) and Hopf (99.9 rad/s) points in speed."""
+    found = continuation(reference_case(), SPEED, 50, 110).bifurcations
+    return {b.type: b for b in found if b.type in ("fold", "hopf")}
+
+
+def one_parameter(key: str, value: float, kind: str, low: float, high: float):
+    case = reference_case().with_overrides({key: value})
+    return [b for b in continuation(case, SPEED, low, high).bifurcations if b.type == kind]
+
+
+def test_hopf_curve_passes_through_the_one_parameter_hopf_points(points) -> None:
+    """The Hopf curve in (ω, c_b) passes through the Hopf points that continuation in ω
+    finds at 10 values of c_b, to 1e-8 (relative; measured 5e-11), with their crossing
+    frequencies and the sign of their first Lyapunov coefficient."""
+    values = np.linspace(0.012, 0.03, 10)
+    curve = bifurcation_curve(
+        reference_case(), (SPEED, "balancer.ball_damping"), points["hopf"], to=0.03, values=values
+    )
+    assert curve.status.name == "successful" and curve.kind == "hopf"
+    for value in values:
+        k = int(np.argmin(np.abs(curve.second - value)))
+        assert curve.second[k] == pytest.approx(value, rel=1e-14)
+        (hopf,) = one_parameter("balancer.ball_damping", float(value), "hopf", 95, 105)
+        assert curve.first[k] == pytest.approx(hopf.parameter, rel=1e-8)
+        assert curve.frequency[k] == pytest.approx(hopf.frequency, rel=1e-6)
+        assert np.sign(curve.lyapunov[k]) == np.sign(hopf.lyapunov) == -1
+
+
+def test_fold_curve_passes_through_the_one_parameter_folds(points) -> None:
+    """The fold curve in (ω, ε) passes through the folds that continuation in ω finds at
+    five values of ε, to 1e-8."""
+    values = np.array([0.55e-3, 0.6e-3, 0.7e-3, 0.8e-3, 0.9e-3])
+    curve = bifurcation_curve(
+        reference_case(), (SPEED, "rotor.eccentricity"), points["fold"], to=0.9e-3, values=values
+    )
+    assert curve.kind == "fold" and np.all(np.isnan(curve.frequency))
+    for value in values:
+        k = int(np.argmin(np.abs(curve.second - value)))
+        folds = one_parameter("rotor.eccentricity", float(value), "fold", 50, 99)
+        nearest = min(folds, key=lambda b: abs(b.parameter - curve.first[k]))
+        assert curve.first[k] == pytest.approx(nearest.parameter, rel=1e-8)
+
+
+def test_hopf_curve_ends_at_a_bogdanov_takens_point(points) -> None:
+    """Towards the capacity ε = 2 m_b R / m = 1 mm the Hopf frequency falls to zero: the
+    curve ends at a Bogdanov–Takens point, where the state matrix has a double zero
+    eigenvalue (its two eigenvalues nearest zero within 5e-2 of the start's frequency,
+    against 1.04 rad/s at the start)."""
+    case = reference_case()
+    curve = bifurcation_curve(case, (SPEED, "rotor.eccentricity"), points["hopf"], to=2e-3)
+    (bt,) = [p for p in curve.special if p.type == "bogdanov_takens"]
+    assert 0.99e-3 < bt.second < 1.0e-3
+    at = case.with_overrides({SPEED: bt.first, "rotor.eccentricity": bt.second})
+    from ballbalancer import compile_model
+
+    model = compile_model(at.layout)
+    values = np.linalg.eigvals(model.equilibrium_state_matrix(bt.state, at.parameter_vector()))
+    nearest = np.sort(np.abs(values))[:2]
+    assert nearest.max() < 5e-2 * points["hopf"].frequency
+
+
+def test_generalized_hopf_point_separates_super_and_subcritical(points) -> None:
+    """On the Hopf curve in (ω, c) the first Lyapunov coefficient changes sign at a
+    generalized Hopf (Bautin) point: continuation in ω on either side of its support
+    damping finds a supercritical and a subcritical Hopf point."""
+    curve = bifurcation_curve(
+        reference_case(), (SPEED, "support.damping"), points["hopf"], to=200.0
+    )
+    (gh,) = [p for p in curve.special if p.type == "generalized_hopf"]
+    signs = []
+    for damping in (0.95 * gh.second, 1.05 * gh.second):
+        hopfs = one_parameter("support.damping", damping, "hopf", gh.first - 3, gh.first + 3)
+        nearest = min(hopfs, key=lambda b: abs(b.parameter - gh.first))
+        signs.append(np.sign(nearest.lyapunov))
+    assert signs == [-1.0, 1.0]
+
+
+def test_continue_second_prints_curves_and_draws_them(tmp_path) -> None:
+    """``continue --second KEY=LOW:HIGH``: the JSON gains ``curves`` (each fold and Hopf
+    point continued down to LOW and up to HIGH, landing on them); ``--plot`` draws them over
+    a stability chart with units on both axes; malformed input is refused with exit 2 and
+    nothing written."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+    from ballbalancer.plot import plot_bifurcation_curves
+    from helpers import labels_have_units, not_blank, render_png
+
+    runner = CliRunner()
+    plot = tmp_path / "curves.png"
+    args = ["continue", "examples/reference.toml", "--param", "operation.speed"]
+    args += ["--from", "90", "--to", "110", "--second", "balancer.ball_damping=0.005:0.03"]
+    result = runner.invoke(app, [*args, "--json", "--plot", str(plot), "--chart", "4"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    (low, high) = [c for c in data["curves"] if c["kind"] == "hopf"]
+    assert low["second"][-1] == pytest.approx(0.005, rel=1e-12)
+    assert high["second"][-1] == pytest.approx(0.03, rel=1e-12)
+    assert low["keys"] == ["operation.speed", "balancer.ball_damping"]
+    assert plot.stat().st_size > 10_000
+    curve = bifurcation_curve(
+        reference_case(), (SPEED, "balancer.ball_damping"), _hopf(), to=0.02, points=10
+    )
+    fig = plot_bifurcation_curves([curve])
+    labels_have_units(fig)
+    assert not_blank(render_png(fig))
+    for bad, words in (
+        (["--second", "balancer.ball_damping"], "write KEY=LOW:HIGH"),
+        (["--second", "balancer.balls=1:3"], "cannot be continued"),
+        (["--second", "balancer.ball_damping=0.03:0.01"], "LOW must be below HIGH"),
+    ):
+        refused = runner.invoke(app, [*args[:-2], *bad, "--plot", str(tmp_path / "x.png")])
+        assert refused.exit_code == 2 and words in refused.output, refused.output
+        assert not (tmp_path / "x.png").exists()
+    alone = runner.invoke(app, [*args[:-2], "--plot", str(tmp_path / "x.png")])
+    assert alone.exit_code == 2 and "give --second" in alone.output
+
+
+def _hopf():
+    found = continuation(reference_case(), SPEED, 90, 110).bifurcations
+    return next(b for b in found if b.type == "hopf")
