@@ -26,6 +26,7 @@ from ._common import (
     per_plane,
     wide_console,
 )
+from ._estimate import announce, check_fits
 from ._values import parse_initial, parse_ramp
 
 if TYPE_CHECKING:
@@ -107,10 +108,16 @@ def simulate(
     ] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Write the run as NetCDF.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
+    allow_long: Annotated[
+        bool,
+        typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
+    ] = False,
 ) -> None:
-    """Integrate the full nonlinear equations of motion (transient or run-up)."""
+    """Integrate the full nonlinear equations of motion (transient or run-up).  A run
+    longer than 1 s of simulated time is first timed on a short probe: an estimate over
+    10 s is shown, one over an hour is refused without --allow-long."""
     from ..analysis import has_contact
-    from ..transient import IntegratorOptions, refine_outcome, simulate_until_settled
+    from ..transient import IntegratorOptions, estimate_run, refine_outcome, simulate_until_settled
     from ..transient import simulate as run_simulation
 
     loaded = load_case_or_exit(case, overrides)
@@ -123,6 +130,13 @@ def simulate(
         if has_contact(loaded):
             task = "drive+contact" if loaded.motor else "contact"
         with first_use(loaded, task):
+            span = t_end if until_settled is None else max(t_end, until_settled)
+            if span > 1.0:
+                cost = estimate_run(
+                    loaded, span, initial=values, profile=profile, samples=samples, options=options
+                )
+                check_fits("--t-end", cost.wall_time, allow_long, memory=cost.memory)
+                announce(f"simulate over {span:g} s", cost.wall_time)
             if until_settled is None:
                 run = run_simulation(
                     loaded, t_end, initial=values, profile=profile, samples=samples, options=options

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import os
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -9,7 +12,9 @@ import typer
 from rich.console import Console
 
 from .._status import RESULTS
+from ..case import CaseError
 from ._common import EXIT_INTERRUPTED, CaseArgument, SetOption, fail, load_case_or_exit
+from ._estimate import announce, check_fits
 
 if TYPE_CHECKING:
     from ..case import Case
@@ -74,8 +79,15 @@ def sweep(
     progress: Annotated[
         bool, typer.Option("--progress/--no-progress", help="Show a progress bar on stderr.")
     ] = True,
+    allow_long: Annotated[
+        bool,
+        typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
+    ] = False,
 ) -> None:
-    """Map the equilibria and their stability over a grid of parameters (Zarr, resumable)."""
+    """Map the equilibria and their stability over a grid of parameters (Zarr, resumable).
+    A grid of 1000 points or more is first timed on one of its points: an estimate over
+    10 s is shown, one over an hour is refused without --allow-long, and so is a store
+    larger than the free disk."""
     # Imported here: the sweep stack (xarray, zarr, dask) should not slow down the other
     # commands' start.
     from ..sweep import parse_grid
@@ -87,6 +99,8 @@ def sweep(
         axes = [parse_grid(spec, loaded) for spec in grid]
     except ValueError as exc:
         fail(str(exc))
+    if math.prod(len(a) for a in axes) >= _ESTIMATE_POINTS and not resume:
+        _check_grid_cost(loaded, axes, out, workers, scheduler, allow_long)
     result = run_grid(
         loaded,
         axes,
@@ -98,6 +112,44 @@ def sweep(
         progress=progress,
     )
     report_grid(result, axes, "sweep")
+
+
+_ESTIMATE_POINTS = 1000  # grids this large are timed on a point before they start
+
+
+def _check_grid_cost(
+    loaded: Case,
+    axes: list[GridAxis],
+    out: Path,
+    workers: int | None,
+    scheduler: str | None,
+    allow_long: bool,
+) -> None:
+    """Time the sweep's analysis at the grid's middle point (after a first call), and
+    announce or refuse (:func:`check_fits`) the whole grid's cost."""
+    from ..analysis import MAP_FIELDS, summary_vector
+
+    middle = {a.key: float(a.values[len(a) // 2]) for a in axes}
+    try:
+        at = loaded.with_overrides(middle)
+        summary_vector(at)
+        started = time.perf_counter()
+        summary_vector(at)
+        each = time.perf_counter() - started
+    except (CaseError, ValueError):
+        return  # the sweep itself reports the point
+    points = math.prod(len(a) for a in axes)
+    lanes = 1 if (workers == 0 or scheduler == "serial") else (workers or os.cpu_count() or 1)
+    seconds = each * points / lanes
+    disk = points * (len(MAP_FIELDS) + 2) * 8
+    folder = out.parent if str(out.parent) else Path(".")
+    check_fits("--grid", seconds, allow_long, disk=disk, folder=folder if folder.is_dir() else None)
+    announce(
+        f"sweep of {points} points ({each * 1e3:.1f} ms a point on {lanes} worker"
+        f"{'s' if lanes > 1 else ''})",
+        seconds,
+        "; Ctrl-C stops it, and --resume goes on from where it stopped",
+    )
 
 
 def run_grid(loaded: Case, axes: list[GridAxis], out: Path, **options: Any) -> SweepResult:

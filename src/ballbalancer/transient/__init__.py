@@ -22,6 +22,9 @@ from ._cycle_search import cycles_at as cycles_at
 from ._cycles import CycleSet as CycleSet
 from ._cycles import ball_lattice_states as ball_lattice_states
 from ._cycles import find_cycles as find_cycles
+from ._estimate import PROBE_SECONDS as PROBE_SECONDS
+from ._estimate import RunEstimate as RunEstimate
+from ._estimate import estimate_run as estimate_run
 from ._extend import simulate_until_settled as simulate_until_settled
 from ._orbit import OrbitFlow as OrbitFlow
 from ._orbit import OrbitMeasures as OrbitMeasures
