@@ -138,3 +138,28 @@ def test_continue_second_prints_curves_and_draws_them(tmp_path) -> None:
 def _hopf():
     found = continuation(reference_case(), SPEED, 90, 110).bifurcations
     return next(b for b in found if b.type == "hopf")
+
+
+def test_fold_curvature_is_the_branch_curvature(points) -> None:
+    """The fold's normal-form coefficient, whose zero is the cusp test: the curvature
+    κ = −ψᵀE_qq(n, n)/ψᵀE_ω that a fold curve reports equals d²ω/dσ² of the one-parameter
+    branch through the fold (σ along the unit null vector n of E_q in the scaled state),
+    from a quadratic fit to the branch's points within |σ| < 0.05, to 1e-3 (measured
+    1.4e-4, the fit's cubic term)."""
+    from ballbalancer import compile_model
+    from ballbalancer.analysis import scales_of
+
+    case, fold = reference_case(), points["fold"]
+    curve = bifurcation_curve(case, (SPEED, "rotor.eccentricity"), fold, to=0.6e-3, points=5)
+    assert np.all(np.isnan(curve.lyapunov)) and np.all(np.isfinite(curve.curvature))
+    scale = scales_of(case).variable
+    at = case.with_overrides({SPEED: fold.parameter})
+    jac = compile_model(case.layout).jacobian(fold.state, at.parameter_vector()) * scale
+    null = np.linalg.svd(jac)[2][-1]
+    branch = continuation(case, SPEED, 50, 110).branches[fold.branch]
+    sigma = ((branch.states - fold.state) / scale) @ null
+    near = np.abs(sigma) < 0.05
+    assert near.sum() >= 8
+    fitted = 2 * np.polyfit(sigma[near], branch.parameter[near] - fold.parameter, 2)[0]
+    assert curve.curvature[0] == pytest.approx(fitted, rel=1e-3)
+    assert curve.curvature[0] < 0  # the branch turns back below the fold's speed

@@ -69,9 +69,11 @@ class CurvePoint(ReadOnlyArrays):
 @dataclass(frozen=True, eq=False)
 class BifurcationCurve(ReadOnlyArrays):
     """A curve of fold or Hopf points (``kind``) in the parameters ``keys`` = (μ₁, μ₂):
-    per point the values ``first`` and ``second`` (SI), the equilibrium ``states`` q, and
-    for a Hopf curve the crossing ``frequency`` β (rad/s) and the first Lyapunov
-    coefficient ``lyapunov`` (scaled; NaN on a fold curve); the codimension-two
+    per point the values ``first`` and ``second`` (SI), the equilibrium ``states`` q; for a
+    Hopf curve the crossing ``frequency`` β (rad/s) and the first Lyapunov coefficient
+    ``lyapunov`` (scaled), for a fold curve the ``curvature`` d²μ₁/dσ² of the
+    one-parameter branch there (σ along the unit null vector of E_q in the scaled state;
+    zero at a cusp) — NaN where they do not apply; the codimension-two
     ``special`` points; ``status`` and ``message``."""
 
     case: Case
@@ -82,6 +84,7 @@ class BifurcationCurve(ReadOnlyArrays):
     states: np.ndarray
     frequency: np.ndarray
     lyapunov: np.ndarray
+    curvature: np.ndarray
     special: tuple[CurvePoint, ...]
     status: RESULTS
     message: str
@@ -98,6 +101,7 @@ class BifurcationCurve(ReadOnlyArrays):
             "second": self.second.tolist(),
             "frequency": [None if math.isnan(f) else f for f in self.frequency],
             "lyapunov": [None if math.isnan(v) else v for v in self.lyapunov],
+            "curvature": [None if math.isnan(v) else v for v in self.curvature],
             "special": [
                 {"type": s.type, "first": s.first, "second": s.second} for s in self.special
             ],
@@ -219,8 +223,11 @@ class _Defining:
         state = self.model.equilibrium_state_matrix(q, p)
         return first_lyapunov_coefficient(lambda z: self.model.rhs(z, p), y, state, scale)[0]
 
-    def fold_tests(self, x: np.ndarray) -> tuple[float, float]:
-        """On a fold curve: (ψᵀ G w, ψᵀ E_qq(w, w)), scaled: Bogdanov–Takens and cusp."""
+    def fold_tests(self, x: np.ndarray) -> tuple[float, float, float]:
+        """On a fold curve: (ψᵀ G w, ψᵀ E_qq(w, w), κ): the Bogdanov–Takens and cusp test
+        functions, and the curvature κ = d²μ₁/dσ² = −ψᵀE_qq(n, n)/ψᵀE_μ₁ of the
+        one-parameter branch at the fold, σ the coordinate along the unit null vector n of
+        E_q in the scaled state q/s (Kuznetsov §3.3: the fold's normal form)."""
         q, p, w = self.unpack(x)
         scaled = self.model.jacobian(q, p) * self.q_scale[None, :] * self.row_scale[:, None]
         bordered = np.block([[scaled.T, self.critical[:, None]], [self.left[None, :], 0.0]])
@@ -236,7 +243,13 @@ class _Defining:
             - 2 * self.model.residual(q, p)
             + self.model.residual(q - h * right, p)
         ) / h**2
-        return float(psi @ rates @ right), float(psi @ second)
+        step = 1e-6 * self.mu_scale[0]
+        up, down = p.copy(), p.copy()
+        up[self.index[0]] += step
+        down[self.index[0]] -= step
+        along = (self.model.residual(q, up) - self.model.residual(q, down)) / (2 * step)
+        curvature = -float(psi @ second) / float(psi @ along) / float(w @ w)
+        return float(psi @ rates @ right), float(psi @ second), curvature
 
 
 def bifurcation_curve(
@@ -269,7 +282,7 @@ def bifurcation_curve(
     first = system.at_second(system.x0, float(system.params[system.index[1]]))
     if first is None:
         message = "the start does not solve the defining system"
-        return _curve(system, [], [], [], RESULTS.search_failed, message)
+        return _curve(system, [], [], [], [], RESULTS.search_failed, message)
     direction = 1.0 if to >= system.mu_scale[1] * first[system.size + 1] else -1.0
     row = np.zeros(len(first))
     row[system.size + 1] = direction
@@ -300,7 +313,10 @@ def bifurcation_curve(
             message = "; the frequency fell to zero there: a Bogdanov–Takens point (approximate)"
             break
     lyapunov = [system.lyapunov(x) for x in xs]
-    return _curve(system, xs, lyapunov, _special(system, xs, lyapunov), status, message)
+    folds = [system.fold_tests(x) for x in xs] if kind == "fold" else []
+    curvature = [f[2] for f in folds] if folds else [math.nan] * len(xs)
+    special = _special(system, xs, lyapunov, folds)
+    return _curve(system, xs, lyapunov, curvature, special, status, message)
 
 
 def _landings(
@@ -321,14 +337,17 @@ def _landings(
 
 
 def _special(
-    system: _Defining, xs: list[np.ndarray], lyapunov: list[float]
+    system: _Defining,
+    xs: list[np.ndarray],
+    lyapunov: list[float],
+    folds: list[tuple[float, float, float]],
 ) -> list[tuple[str, np.ndarray]]:
-    """The codimension-two points between consecutive points of the curve."""
+    """The codimension-two points between consecutive points of the curve (``lyapunov``
+    and ``folds``: the test functions at its points)."""
     tests: list[tuple[str, Any, list[float]]] = []
     if system.kind == "hopf":
         tests.append(("generalized_hopf", system.lyapunov, lyapunov))
     else:
-        folds = [system.fold_tests(x) for x in xs]
         tests.append(("bogdanov_takens", lambda x: system.fold_tests(x)[0], [f[0] for f in folds]))
         tests.append(("cusp", lambda x: system.fold_tests(x)[1], [f[1] for f in folds]))
     found: list[tuple[str, np.ndarray]] = []
@@ -373,6 +392,7 @@ def _curve(
     system: _Defining,
     xs: list[np.ndarray],
     lyapunov: list[float],
+    curvature: list[float],
     special: list[tuple[str, np.ndarray]],
     status: RESULTS,
     message: str,
@@ -403,6 +423,7 @@ def _curve(
         states,
         np.array([system.frequency(x) for x in xs]),
         np.array(lyapunov),
+        np.array(curvature),
         points,
         status,
         summary,
