@@ -23,7 +23,10 @@ Codimension-two points are located on the way by their test functions (Kuznetsov
   vectors of E_q, G = ∂f/∂u the rate matrix: the zero eigenvalue of A turns double); a Hopf
   curve ends there as β → 0;
 - ``cusp``: on a fold curve, the normal-form coefficient ψᵀ E_qq(w, w) changes sign.
-Each is located by Brent's method on μ₂, the curve's point solved at each trial μ₂.
+Each is located by Brent's method along the chord between two points of the curve, the
+curve's point solved on the hyperplane normal to the chord at each trial.  A fold curve
+also reports the fold's normal-form curvature d²μ₁/dσ² (the cusp's test function divided
+by ψᵀE_μ₁).
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ CurveKind = Literal["fold", "hopf"]
 _TOLERANCE = 1e-10  # the scaled residual of every point (its rounding floor: ~1e-12)
 _NEWTON = 12
 _DIFFERENCE = 1e-7  # the scaled step of the difference Jacobian
-_LOCATE = 1e-12  # relative, in μ₂, for the codimension-two points
+_LOCATE = 1e-12  # the share of the chord to which codimension-two points are located
 _SPEED = PARAMETERS["operation.speed"].index
 _BT_FREQUENCY = 1e-3  # a Hopf curve ends at a Bogdanov–Takens point below β₀ this
 
