@@ -10,6 +10,7 @@ import numpy as np
 
 from ..case import Case
 from ._profile import SpeedProfile
+from ._setup import sample_times
 from ._trajectory import IntegratorOptions
 
 __all__ = ["PROBE_SECONDS", "RunEstimate", "estimate_run"]
@@ -42,7 +43,9 @@ def estimate_run(
     :data:`PROBE_SECONDS` s and twice that, timed after a first call (so that what a first
     call loads, and the fixed cost of a call, drop out of the difference), and — for a
     speed profile — the same at its final speed; the largest cost a simulated second, times
-    ``t_end``.  An upper bound where the run stops early (settled)."""
+    ``t_end``.  An upper bound where the run stops early (settled).  Raises ValueError for
+    a ``t_end`` or ``samples`` that :func:`simulate` refuses."""
+    sample_times(float(t_end), None, samples)  # t_end and samples as simulate checks them
     probe = min(float(t_end), PROBE_SECONDS)
     options = replace(options or IntegratorOptions(), stop_on_settle=False)
     rate = _cost_per_second(case, probe, initial, profile, options)
