@@ -1,6 +1,5 @@
 site_name: ballbalancer
 site_description: Rigid rotors with skew-mounted automatic ball balancers
-repo_url: https://github.com/ballbalancer/ballbalancer
 strict: true
 theme:
   name: material

@@ -124,3 +124,64 @@ def test_cli_campbell_writes_json_netcdf_and_a_plot(tmp_path) -> None:
     assert plot.stat().st_size > 10_000
     refused = runner.invoke(app, [*args, "--state", "spinning"])
     assert refused.exit_code == 2 and "--state" in refused.output
+
+
+def test_mode_shapes_of_the_rotor_alone() -> None:
+    """Mode shapes (``mode_shapes``) at 200 rad/s of the reference rotor alone on its
+    centre supports: the frequencies are the Campbell diagram's at that speed; the
+    cylindrical modes translate without tilting (the shaft's whirl the same at every z),
+    the conical modes tilt about C without translating (a node at z = 0); the figure has
+    units on its axes."""
+    from ballbalancer.analysis import KINDS, campbell, mode_shapes
+    from helpers import labels_have_units, not_blank, render_png
+
+    case = reference_case()
+    shapes = mode_shapes(case, 200.0)
+    assert shapes is not None
+    row = campbell(case, [200.0])
+    np.testing.assert_allclose(shapes.frequency, row.frequency[0], rtol=1e-12)
+    z = np.linspace(-0.1, 0.1, 5)
+    for k in range(len(shapes)):
+        kind, shape = KINDS[int(shapes.kind[k])], shapes.shapes[k]
+        profile = shapes.whirl_radius(k, z)
+        if kind == "cylindrical":
+            assert np.abs(shape[3:5]).max() < 1e-9 * np.abs(shape[:2]).max()
+            np.testing.assert_allclose(profile, profile[0], rtol=1e-9)
+        elif kind == "conical":
+            assert np.abs(shape[:2]).max() < 1e-9 * np.abs(shape[3:5]).max()
+            assert profile[2] < 1e-9 * profile.max()
+            np.testing.assert_allclose(profile[0], profile[-1], rtol=1e-9)
+    assert {"cylindrical", "conical"} <= {KINDS[int(k)] for k in shapes.kind}
+    fig = shapes.plot()
+    labels_have_units(fig)
+    assert not_blank(render_png(fig))
+
+
+def test_campbell_modes_option(tmp_path) -> None:
+    """``campbell --modes SPEED``: the JSON gains ``modes`` per state (the cylindrical modes
+    of the rotor alone are pure translation, the conical pure tilt); ``--modes-plot``
+    writes the figure; ``--modes-plot`` without ``--modes`` is refused with exit 2."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+
+    runner = CliRunner()
+    plot = tmp_path / "modes.png"
+    args = ["campbell", "examples/reference.toml", "--from", "50", "--to", "300"]
+    result = runner.invoke(
+        app, [*args, "--points", "4", "--modes", "200", "--modes-plot", str(plot), "--json"]
+    )
+    assert result.exit_code == 0, result.output
+    modes = json.loads(result.output)["modes"]
+    assert set(modes) == {"rotor", "balanced"}
+    for row in modes["rotor"]:
+        if row["kind"] == "cylindrical":
+            assert row["translation_share"] == pytest.approx(1.0, abs=1e-9)
+        elif row["kind"] == "conical":
+            assert row["translation_share"] == pytest.approx(0.0, abs=1e-9)
+    assert plot.stat().st_size > 10_000
+    refused = runner.invoke(app, [*args, "--modes-plot", str(tmp_path / "x.png")])
+    assert refused.exit_code == 2 and "give --modes" in refused.output
+    assert not (tmp_path / "x.png").exists()

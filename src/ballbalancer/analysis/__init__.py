@@ -9,7 +9,9 @@ from ._branches import BranchSet as BranchSet
 from ._branches import ContinuationOptions as ContinuationOptions
 from ._campbell import KINDS as KINDS
 from ._campbell import CampbellDiagram as CampbellDiagram
+from ._campbell import ModeShapes as ModeShapes
 from ._campbell import campbell as campbell
+from ._campbell import mode_shapes as mode_shapes
 from ._codim2 import BifurcationCurve as BifurcationCurve
 from ._codim2 import CurvePoint as CurvePoint
 from ._codim2 import bifurcation_curve as bifurcation_curve

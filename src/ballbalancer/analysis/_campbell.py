@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["KINDS", "STATES", "CampbellDiagram", "campbell"]
+__all__ = ["KINDS", "STATES", "CampbellDiagram", "ModeShapes", "campbell", "mode_shapes"]
 
 #: The linearisations a diagram can be taken about.
 STATES = ("rotor", "balanced")
@@ -237,6 +237,15 @@ def _centre_and_tilt(centre: np.ndarray, tilt: np.ndarray) -> np.ndarray | None:
 def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np.ndarray:
     """Rows (|f|, whirl, ζ, kind, ball share) of every mode with Im λ ≥ 0; whirl +1
     forward, −1 backward, 0 axial."""
+    return _modes_and_shapes(case, matrix, keep, omega)[0]
+
+
+def _modes_and_shapes(
+    case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of :func:`_modes` and, per row, the mode's displacement part
+    (x_c, y_c, z_c, γ₁, γ₂, β…) in the spinning frame (zeros where a coordinate is not kept),
+    scaled so that its largest scaled component is 1."""
     scales = scales_of(case)
     weights = np.concatenate([scales.variable, scales.variable])[keep]
     half = len(keep) // 2
@@ -264,7 +273,7 @@ def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np
             # real double eigenvalue, two real eigenvectors of one mode — count it once
             twin[near[1]] = True
         used[near] = True
-    rows = []
+    rows, shapes = [], []
     for lam, v in zip(values[~twin], vectors.T[~twin], strict=True):
         centre, tilt = _whirl_pairs(case, {int(i): v[a] for a, i in enumerate(keep[:half])})
         axial = abs(v[2]) if 2 in keep[:half] else 0.0
@@ -283,7 +292,10 @@ def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np
         zeta = -lam.real / max(math.hypot(lam.real, f), 1e-300)
         whirl = 0.0 if kind == "axial" else float(np.sign(f))
         rows.append((abs(f), whirl, zeta, KINDS.index(kind), share))
-    return np.array(rows)
+        shape = np.zeros(case.layout.size, dtype=complex)
+        shape[keep[:half]] = v[:half]
+        shapes.append(shape / max(float(scaled.max(initial=0.0)), 1e-300))
+    return np.array(rows), np.array(shapes).reshape(len(rows), case.layout.size)
 
 
 def _crossings(speeds: np.ndarray, frequency: np.ndarray, whirl: np.ndarray, kind: np.ndarray):
@@ -343,4 +355,69 @@ def campbell(
         )
     return CampbellDiagram(
         case, state, grid, frequency, whirl, damping, kind, share, critical, status, message
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ModeShapes(ReadOnlyArrays):
+    """The modes of the linearised system at one ``speed`` (rad/s) about one ``state``
+    (``"rotor"`` alone, or ``"balanced"``), by frequency: ``frequency`` (rad/s, fixed
+    frame), ``whirl`` (+1 forward, −1 backward, 0 axial), ``damping`` ζ, ``kind`` (indices
+    into :data:`KINDS`), ``ball_share``, and ``shapes``: each mode's displacements
+    (x_c, y_c, z_c, γ₁, γ₂, β₁…) in the spinning frame, complex, scaled so that the largest
+    of |component| / its scale (:func:`scales_of`) is 1.  The shaft's point at axial
+    position z moves by (x_c + z γ₂, y_c − z γ₁) (small tilts)."""
+
+    case: Case
+    state: str
+    speed: float
+    frequency: np.ndarray
+    whirl: np.ndarray
+    damping: np.ndarray
+    kind: np.ndarray
+    ball_share: np.ndarray
+    shapes: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.frequency)
+
+    def whirl_radius(self, mode: int, z: np.ndarray) -> np.ndarray:
+        """The largest distance from the spin axis that the shaft's points at axial
+        positions ``z`` (m) reach over one period of ``mode``: the semi-major axis
+        (|p̂ + i q̂| + |p̂ − i q̂|)/2 of the ellipse traced by (p̂, q̂) = (x_c + z γ₂,
+        y_c − z γ₁), in the shape's scaling."""
+        x, y, _, g1, g2 = self.shapes[mode, :5]
+        z = np.asarray(z, dtype=float)
+        p, q = x + z * g2, y - z * g1
+        return 0.5 * (np.abs(p + 1j * q) + np.abs(p - 1j * q))
+
+    def plot(self, axes: np.ndarray | None = None, modes: int = 6) -> Figure:
+        """:func:`ballbalancer.plot.plot_mode_shapes` of the lowest ``modes`` modes."""
+        from ..plot import plot_mode_shapes
+
+        return plot_mode_shapes(self, axes, modes)
+
+
+def mode_shapes(case: Case, speed: float, state: str = "rotor") -> ModeShapes | None:
+    """The modes and their shapes at ``speed`` (rad/s) about ``state`` (as
+    :func:`campbell`); None about ``"balanced"`` where there is no balanced state."""
+    if state not in STATES:
+        raise ValueError(f"state {state!r}: must be one of {', '.join(STATES)}")
+    at = case.with_overrides({"operation.speed": float(speed)})
+    linear = _state_matrix(at, state)
+    if linear is None:
+        return None
+    rows, shapes = _modes_and_shapes(at, *linear, float(speed))
+    order = np.argsort(rows[:, 0])
+    rows, shapes = rows[order], shapes[order]
+    return ModeShapes(
+        case,
+        state,
+        float(speed),
+        rows[:, 0],
+        rows[:, 1],
+        rows[:, 2],
+        rows[:, 3],
+        rows[:, 4],
+        shapes,
     )

@@ -25,7 +25,8 @@ from ._common import (
     speed_units,
     wide_console,
 )
-from ._values import parse_speed_grid
+from ._modes import draw_modes, mode_rows, modes_at, print_modes
+from ._values import parse_parameter_value, parse_speed_grid
 
 if TYPE_CHECKING:
     from ..analysis import CampbellDiagram
@@ -53,10 +54,20 @@ def campbell_command(
         Path | None, typer.Option("--plot", help="Write the diagram (PNG, SVG).")
     ] = None,
     units: SpeedUnitsOption = None,
+    modes: Annotated[
+        str | None,
+        typer.Option(
+            "--modes", metavar="SPEED", help="Also the mode shapes at SPEED (SI or with units)."
+        ),
+    ] = None,
+    modes_plot: Annotated[
+        Path | None,
+        typer.Option("--modes-plot", help="With --modes: draw the mode shapes (PNG, SVG)."),
+    ] = None,
 ) -> None:
     """Campbell diagram: the natural frequencies (fixed frame) and damping ratios of the
     linearised rotor against speed, forward and backward whirl, cylindrical, conical and
-    ball modes, with the 1X critical speeds."""
+    ball modes, with the 1X critical speeds; with --modes, the mode shapes at one speed."""
     from ..analysis import campbell
 
     loaded = load_case_or_exit(case, overrides)
@@ -67,15 +78,22 @@ def campbell_command(
         fail(f"--points {points}: must be a whole number from 2 to 10000")
     check_output_file(out, "--out")
     check_output_file(plot, "--plot")
+    if modes_plot is not None and modes is None:
+        fail("--modes-plot draws the modes of --modes: give --modes SPEED")
+    check_output_file(modes_plot, "--modes-plot")
     try:
+        at = None if modes is None else parse_parameter_value("operation.speed", modes, "--modes")
         speeds = parse_speed_grid(start, stop, points)
         with first_use(loaded, "equilibria"):
             diagrams = [
                 campbell(loaded, speeds, kind)
                 for kind in (("rotor", "balanced") if state == "both" else (state,))
             ]
+            shapes = [] if at is None else modes_at(loaded, at, [d.state for d in diagrams])
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    if modes_plot is not None:
+        draw_modes(shapes, modes_plot)
     if out is not None:
         import xarray as xr
 
@@ -97,11 +115,15 @@ def campbell_command(
             diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[shown], shown)
         figure.savefig(plot)
     if as_json:
-        typer.echo(json.dumps(campbell_contract(diagrams, shown)))
+        contract = campbell_contract(diagrams, shown)
+        if at is not None:
+            contract["modes"] = {m.state: mode_rows(m) for m in shapes}
+        typer.echo(json.dumps(contract))
         return
     console = wide_console()
     for diagram in diagrams:
         _print(console, diagram, shown)
+    print_modes(shapes, shown)
 
 
 def _modes_per_speed(diagram: CampbellDiagram) -> dict[str, Any] | None:

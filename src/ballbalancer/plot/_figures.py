@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.projections.polar import PolarAxes
 
-    from ..analysis import BifurcationCurve, BranchSet, CampbellDiagram, Equilibrium
+    from ..analysis import BifurcationCurve, BranchSet, CampbellDiagram, Equilibrium, ModeShapes
     from ..transient import Trajectory
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "plot_bifurcation",
     "plot_bifurcation_curves",
     "plot_campbell",
+    "plot_mode_shapes",
     "plot_orbit",
     "plot_response",
     "plot_run_up",
@@ -376,4 +377,46 @@ def plot_campbell(
     state = "rotor alone" if diagram.state == "rotor" else "balanced state"
     ax.set_title(f"Campbell diagram, {state}")
     ax.legend(fontsize=7)
+    return fig
+
+
+def plot_mode_shapes(shapes: ModeShapes, axes: np.ndarray | None = None, modes: int = 6) -> Figure:
+    """The lowest ``modes`` modes of :func:`~ballbalancer.analysis.mode_shapes`, one panel
+    each: the whirl radius of the shaft's points along the axis
+    (:meth:`~ballbalancer.analysis.ModeShapes.whirl_radius`, relative to its largest) over
+    the rotor's span (its bearings, balancer planes and ±2 radii of gyration), with the
+    mode's frequency, kind, whirl, damping and the balls' share."""
+    from ..analysis import KINDS
+
+    count = min(modes, len(shapes))
+    if axes is None:
+        columns = min(3, max(count, 1))
+        rows = max(1, math.ceil(count / columns))
+        fig = Figure(figsize=(3.6 * columns, 2.8 * rows), layout="constrained")
+        axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False).ravel())
+    else:
+        axes = np.atleast_1d(axes).ravel()
+        fig = cast(Figure, axes[0].figure)
+    case = shapes.case
+    radius = math.sqrt(case.rotor.inertia_transverse / case.rotor.mass)
+    reach = [2 * radius] + [abs(b.axial_position) for b in case.bearings]
+    reach += [abs(p.axial_offset) for p in case.planes]
+    z = np.linspace(-max(reach), max(reach), 101)
+    for k, ax in enumerate(axes):
+        if k >= count:
+            ax.set_axis_off()
+            continue
+        amplitude = shapes.whirl_radius(k, z)
+        peak = max(float(amplitude.max()), 1e-300)
+        ax.plot(z, amplitude / peak, color=STABLE_COLOUR)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        sense = {1.0: " forward", -1.0: " backward"}.get(float(shapes.whirl[k]), "")
+        ax.set_title(
+            f"{shapes.frequency[k]:.4g} rad/s: {KINDS[int(shapes.kind[k])]}{sense}\n"
+            f"ζ = {shapes.damping[k]:.3g}, balls {shapes.ball_share[k]:.0%}",
+            fontsize="small",
+        )
+        ax.set_xlabel("axial position z [m]")
+        ax.set_ylabel("whirl amplitude [1]")
+        ax.set_ylim(-0.05, 1.1)
     return fig
