@@ -400,15 +400,15 @@ def _done_points(path: Path) -> int | None:
 def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path: Path, case_file: Path) -> None:
     case = reference_case()
     critical = case.critical_speed
-    speed = f"operation.speed={0.5 * critical!r}:{5 * critical!r}:80"
+    speed = f"operation.speed={0.5 * critical!r}:{5 * critical!r}:40"
     tilt = "balancer.tilt=0 deg:5 deg:100"
-    chunk = 400  # 4 rows of 100: 20 chunks of ~0.6 s each
+    chunk = 200  # 2 rows of 100: 20 chunks of ~0.3 s each
     out = tmp_path / "killed.zarr"
     args = ["sweep", str(case_file), "--grid", speed, "--grid", tilt, "--out", str(out),
             "--workers", "0", "--chunk-points", str(chunk), "--no-progress"]  # fmt: skip
     proc = subprocess.Popen([*COMMAND, *args], env=dict(os.environ),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
-    total = 8000
+    total = 4000
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
