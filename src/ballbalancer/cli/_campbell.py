@@ -25,7 +25,7 @@ from ._common import (
     speed_units,
     wide_console,
 )
-from ._modes import draw_modes, mode_rows, modes_at, print_modes
+from ._modes import WHIRL_NAMES, draw_modes, mode_rows, modes_at, print_modes
 from ._values import parse_parameter_value, parse_speed_grid
 
 if TYPE_CHECKING:
@@ -34,7 +34,6 @@ if TYPE_CHECKING:
 __all__ = ["campbell_command", "campbell_contract"]
 
 _STATES = ("rotor", "balanced", "both")
-_WHIRL = {1: "forward", -1: "backward", 0: "axial"}
 
 
 def campbell_command(
@@ -147,7 +146,7 @@ def _modes_per_speed(diagram: CampbellDiagram) -> dict[str, Any] | None:
         order = np.flatnonzero(finite)[np.argsort(diagram.frequency[i][finite], kind="stable")]
         block["frequencies"].append([float(diagram.frequency[i, j]) for j in order])
         block["damping_ratios"].append([float(diagram.damping[i, j]) for j in order])
-        block["whirl"].append([_WHIRL[int(np.sign(diagram.whirl[i, j]))] for j in order])
+        block["whirl"].append([WHIRL_NAMES[int(np.sign(diagram.whirl[i, j]))] for j in order])
         block["kinds"].append([KINDS[int(diagram.kind[i, j])] for j in order])
         block["ball_shares"].append([float(diagram.ball_share[i, j]) for j in order])
     if not found:

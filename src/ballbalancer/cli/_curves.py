@@ -10,7 +10,7 @@ import numpy as np
 
 from ..case import CaseError, parameter
 from ._common import SPEED_UNITS, fail
-from ._values import parse_parameter_value
+from ._values import parse_bounds
 
 if TYPE_CHECKING:
     from ..analysis import BifurcationCurve, BranchSet
@@ -23,14 +23,12 @@ def parse_span(text: str, option: str) -> tuple[str, float, float]:
     """``KEY=LOW:HIGH`` (values with units or SI) → (key, low, high); exit 2 if malformed."""
     key, _, span = text.partition("=")
     key = key.strip()
-    low_text, colon, high_text = span.partition(":")
-    if not colon:
+    if ":" not in span:
         fail(f"{option} {text!r}: write KEY=LOW:HIGH, e.g. balancer.ball_damping=0.005:0.03")
     try:
         if not parameter(key).continuable:
             fail(f"{option} {text!r}: {key} cannot be continued")
-        low = parse_parameter_value(key, low_text, option)
-        high = parse_parameter_value(key, high_text, option)
+        low, high = parse_bounds(key, span, option)
     except (CaseError, ValueError) as exc:
         fail(f"{option} {text!r}: {exc}")
     if not low < high:

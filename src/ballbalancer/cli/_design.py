@@ -21,7 +21,7 @@ from ._common import (
     step_bar,
     wide_console,
 )
-from ._values import parse_parameter_value, parse_positive
+from ._values import parse_bounds, parse_positive
 
 if TYPE_CHECKING:
     from ..analysis import DesignVariable
@@ -45,9 +45,7 @@ def _variable(text: str) -> DesignVariable:
             if parameter(key).kind != "count":
                 fail(f"--vary {text!r}: {key} is not a whole number; write {key}=LOW:HIGH")
             return DesignVariable(key, float(first), float(last), integer=True)
-        low_text, _, high_text = span.partition(":")
-        low = parse_parameter_value(key, low_text, "--vary")
-        high = parse_parameter_value(key, high_text, "--vary")
+        low, high = parse_bounds(key, span, "--vary")
         return DesignVariable(key, low, high)
     except (CaseError, ValueError) as exc:
         fail(f"--vary {text!r}: {exc}")

@@ -16,9 +16,10 @@ if TYPE_CHECKING:
     from ..analysis import ModeShapes
     from ..case import Case
 
-__all__ = ["draw_modes", "mode_rows", "modes_at", "print_modes"]
+__all__ = ["WHIRL_NAMES", "draw_modes", "mode_rows", "modes_at", "print_modes"]
 
-_WHIRL = {1: "forward", -1: "backward", 0: "axial"}
+#: The JSON's name of each whirl sign (+1, −1, 0), here and in the Campbell contract.
+WHIRL_NAMES = {1: "forward", -1: "backward", 0: "axial"}
 
 
 def modes_at(case: Case, speed: float, states: list[str]) -> list[ModeShapes]:
@@ -45,7 +46,7 @@ def mode_rows(shapes: ModeShapes) -> list[dict[str, Any]]:
             {
                 "frequency": float(shapes.frequency[k]),
                 "kind": KINDS[int(shapes.kind[k])],
-                "whirl": _WHIRL[int(np.sign(shapes.whirl[k]))],
+                "whirl": WHIRL_NAMES[int(np.sign(shapes.whirl[k]))],
                 "damping_ratio": float(shapes.damping[k]),
                 "ball_share": float(shapes.ball_share[k]),
                 "translation_share": None if shapes.whirl[k] == 0 else centre / total,

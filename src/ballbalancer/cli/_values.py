@@ -18,6 +18,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "INITIAL_DIMENSIONS",
+    "parse_bounds",
     "parse_initial",
     "parse_parameter_value",
     "parse_positive",
@@ -85,6 +86,16 @@ def parse_parameter_value(key: str, text: str, option: str) -> float:
     except CaseError as exc:
         raise CaseError(None, option, text, f"{key} {exc.allowed}") from None
     return value
+
+
+def parse_bounds(key: str, span: str, option: str) -> tuple[float, float]:
+    """``LOW:HIGH`` of the continuous parameter ``key`` (each SI or with units) → (low,
+    high) in SI, each checked as :func:`parse_parameter_value` does."""
+    low_text, _, high_text = span.partition(":")
+    return (
+        parse_parameter_value(key, low_text, option),
+        parse_parameter_value(key, high_text, option),
+    )
 
 
 def parse_speed_grid(start: str, stop: str, points: int) -> np.ndarray:
