@@ -58,6 +58,85 @@ def test_rotor_alone_matches_the_closed_forms(polar: float) -> None:
         assert "conical" not in critical
 
 
+def test_modes_are_tracked_through_1x_and_each_critical_speed_is_listed_once() -> None:
+    """Each mode of the rotor alone keeps its number over the whole range — through its 1X
+    crossing, where the spinning-frame eigenvalue's Im λ changes sign — with one kind and
+    one whirl; the four rotor modes meet 1X once each (√(k/m) forward and backward, the
+    conical pair at their closed-form crossings), no more."""
+    polar = 0.001
+    case = reference_case().with_overrides({**UNDAMPED, "rotor.inertia_polar": polar})
+    diagram = campbell(case, np.linspace(50.0, 1500.0, 60))
+    assert np.all(np.isfinite(diagram.track))
+    tracks = np.unique(diagram.track)
+    assert len(tracks) == diagram.frequency.shape[1] == 5
+    for t in tracks:
+        chosen = diagram.track == t
+        assert np.count_nonzero(chosen) == len(diagram.speeds)  # once per speed
+        assert len(np.unique(diagram.kind[chosen])) == 1
+        assert len(np.unique(diagram.whirl[chosen])) == 1
+    found = sorted((kind, sense) for _, kind, sense in diagram.critical_speeds)
+    assert found == [
+        ("conical", "backward"),
+        ("conical", "forward"),
+        ("cylindrical", "backward"),
+        ("cylindrical", "forward"),
+    ]
+    m, k = case.rotor.mass, case.support.radial_stiffness
+    transverse, k_t = case.rotor.inertia_transverse, case.support.torsional_stiffness
+    conical = {s: v for v, kind, s in diagram.critical_speeds if kind == "conical"}
+    # (J_T ∓ J_p) Ω² = k_T: the forward and backward conical frequency equals Ω
+    assert conical["forward"] == pytest.approx(math.sqrt(k_t / (transverse - polar)), rel=1e-3)
+    assert conical["backward"] == pytest.approx(math.sqrt(k_t / (transverse + polar)), rel=1e-3)
+    for speed, kind, _ in diagram.critical_speeds:
+        if kind == "cylindrical":
+            assert speed == pytest.approx(math.sqrt(k / m), rel=1e-6)
+
+
+def test_a_mode_that_changes_kind_is_one_mode_and_makes_no_crossing() -> None:
+    """The optical drive's balanced state has a forward mode, half rotor and half balls, at
+    222–231 rad/s while the speed goes 236–252 rad/s: its balls' share passes 0.5, so its
+    kind changes between ``ball`` and ``cylindrical``.  It stays one tracked mode, and it
+    never meets 1X: no cylindrical forward critical speed in this range (a detector on the
+    lowest cylindrical forward frequency saw one at the kind change, 238.7 rad/s)."""
+    from pathlib import Path
+
+    from ballbalancer.case import load_case
+
+    path = Path(__file__).parents[1] / "examples" / "optical-drive.toml"
+    diagram = campbell(load_case(path), np.linspace(230.0, 252.0, 23), state="balanced")
+    assert diagram.status.name == "successful"
+    forward_below = (diagram.whirl > 0) & (diagram.frequency < diagram.speeds[:, None] - 5.0)
+    mixed = [
+        t
+        for t in np.unique(diagram.track[forward_below])
+        if {KINDS.index("ball"), KINDS.index("cylindrical")}
+        <= set(diagram.kind[diagram.track == t].tolist())
+    ]
+    assert len(mixed) == 1
+    chosen = diagram.track == mixed[0]
+    assert np.count_nonzero(chosen) == len(diagram.speeds)
+    assert np.all(diagram.frequency[chosen] < diagram.speeds - 5.0)
+    assert not [c for c in diagram.critical_speeds if c[1:] == ("cylindrical", "forward")]
+
+
+def test_the_followed_balanced_state_is_the_searched_one() -> None:
+    """About the balanced state the diagram follows one state by Newton from speed to
+    speed: its modes equal those about the state that a fresh search finds at each speed
+    (one speed per call), to 1e-9, on the reference rotor from 0.5 to 15 ω_c."""
+    case = reference_case()
+    speeds = np.linspace(50.0, 1500.0, 12)
+    followed = campbell(case, speeds, state="balanced")
+    assert followed.status.name == "successful"
+    for i, speed in enumerate(speeds):
+        searched = campbell(case, [speed], state="balanced")
+        n = searched.frequency.shape[1]
+        assert np.all(np.isnan(followed.frequency[i, n:]))  # (the widest speed's columns)
+        np.testing.assert_allclose(followed.frequency[i, :n], searched.frequency[0], rtol=1e-9)
+        np.testing.assert_allclose(
+            followed.damping[i, :n], searched.damping[0], rtol=1e-7, atol=1e-12
+        )
+
+
 def test_at_rest_the_frequencies_are_the_static_ones() -> None:
     """At rest (Ω = 1e-6 rad/s, the least speed a case takes, where the gyroscopic split of
     the conical pair is 2e-9 of it) the rotor alone has √(k/m) (twice: x and y), √(k_T/J_T)

@@ -459,3 +459,16 @@ def test_rolling_balls_must_fit_on_the_track(balls: int, radius: float, fits: bo
     with pytest.raises(CaseError) as info:
         reference_case().with_overrides(overrides)
     assert info.value.key == "ball_radius" and "do not fit" in str(info.value)
+
+
+def test_at_speed_equals_the_override_of_the_speed() -> None:
+    """``Case.at_speed`` is ``with_overrides({"operation.speed": ...})``: the same case
+    (its table and parameter vector) on every example, and the same refusal of a bad
+    speed."""
+    for path in sorted(EXAMPLES_REFERENCE.parent.glob("*.toml")):
+        case = load_case(path)
+        fast, slow = case.at_speed(123.25), case.with_overrides({"operation.speed": 123.25})
+        assert fast.to_dict() == slow.to_dict(), path
+        np.testing.assert_array_equal(fast.parameter_vector(), slow.parameter_vector())
+    with pytest.raises(CaseError, match="speed"):
+        reference_case().at_speed(-1.0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -119,7 +120,7 @@ def _run_module(*args: str) -> subprocess.CompletedProcess[str]:
 def test_python_m_ballbalancer_check() -> None:
     ok = _run_module("check", str(EXAMPLES_REFERENCE))
     assert ok.returncode == 0, ok.stderr
-    assert "critical speed" in ok.stdout
+    assert "Critical speeds" in ok.stdout
     bad = _run_module("check", str(INVALID_DIR / "speed_hz.toml"))
     assert bad.returncode == 2
     assert bad.stderr.startswith("error: [operation] speed = '50 Hz'")
@@ -128,18 +129,40 @@ def test_python_m_ballbalancer_check() -> None:
 
 
 def test_check_lists_the_critical_speeds_with_their_masses() -> None:
-    """Issue 14: the critical speed with the balls' mass and the rotor alone's (which the
-    'without balancer' response uses) are both listed, and the conical one where the rotor
-    has it: the washer drum, k_T = 1200 N m/rad, J_T − J_p = 0.6 kg m²: sqrt(2000) rad/s."""
+    """Issue 14: ``check`` lists every 1X crossing of the rotor alone's Campbell diagram
+    and says which masses each figure uses. The washer drum without damping or
+    eccentricity has the closed forms (Genta 2005, §4.4): √(k/m) forward and backward, and
+    the conical pair at (J_T ∓ J_p) Ω² = k_T, k_T = 1200 N m/rad, J_T = 1.2, J_p = 0.6
+    kg m²: √2000 and √(2000/3) rad/s. The paper's ω_c = √(k/M) is labelled with the
+    balls' mass. The reference rotor (J_p = 2 J_T) has no forward conical crossing."""
+    import re
+
     from typer.testing import CliRunner
 
     from ballbalancer.cli import app
 
     washer = EXAMPLES_REFERENCE.parent / "washer-ten-balls.toml"
-    result = CliRunner().invoke(app, ["check", str(washer)], env={"COLUMNS": "200"})
-    assert result.exit_code == 0
-    assert "rotor with its balls" in result.stdout and "rotor alone" in result.stdout
-    assert "22.11509155" in result.stdout and "22.36067977" in result.stdout
-    assert "44.72135955" in result.stdout  # sqrt(1200 / 0.6)
+    undamped = ["--set", "support.damping=0", "--set", "support.torsional_damping=0"]
+    undamped += ["--set", "rotor.eccentricity=0"]
+    result = CliRunner().invoke(app, ["check", str(washer), *undamped], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert "mass M with the balls" in result.stdout and "22.11509155" in result.stdout
+    words = " ".join(result.stdout.split())  # (rich wraps a title to the table's width)
+    assert "rotor alone (mass m, inertias J_p, J_T; no balls)" in words
+    rows = re.findall(
+        r"│ (cylindrical|conical) +│ (forward|backward) +│ +([0-9.]+) │", result.stdout
+    )
+    found = {(kind, sense): float(value) for kind, sense, value in rows}
+    assert len(rows) == len(found) == 4
+    expected = {
+        ("cylindrical", "forward"): math.sqrt(500.0),  # the rotor alone: k/m = 500 s^-2
+        ("cylindrical", "backward"): math.sqrt(500.0),
+        ("conical", "forward"): math.sqrt(2000.0),
+        ("conical", "backward"): math.sqrt(2000.0 / 3.0),
+    }
+    for key, value in expected.items():
+        assert found[key] == pytest.approx(value, rel=1e-6), key
     reference = CliRunner().invoke(app, ["check", str(EXAMPLES_REFERENCE)], env={"COLUMNS": "200"})
-    assert "J_p >= J_T" in reference.stdout
+    assert reference.exit_code == 0
+    assert "conical     │ forward" not in reference.stdout
+    assert "conical     │ backward" in reference.stdout

@@ -26,19 +26,21 @@ and √(k_T/(J_T − J_p)) for the conical one.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._results import ReadOnlyArrays
-from .._status import RESULTS
+from .._status import RESULTS, NewtonStatus
 from ..case import Case
-from ..compiled import compile_model
-from ._equilibria import find_equilibria
+from ..compiled import NewtonSettings, compile_model
+from ._equilibria import ACCEPTED_RESIDUAL, find_equilibria, is_balanced
+from ._equilibrium_set import SearchOptions
 from ._maps import rotor_alone
 from ._scales import scales_of
+from ._stability import classify
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -53,6 +55,8 @@ STATES = ("rotor", "balanced")
 KINDS = ("cylindrical", "conical", "axial", "ball")
 _BALL_SHARE = 0.5  # a mode with more of its scaled eigenvector in the balls is a ball mode
 _DOUBLE = 1e-3  # eigenvalues this close (relative) are one double eigenvalue: circularised
+_SAME_MODE = 0.3  # the least MAC between one mode's shapes at neighbouring speeds
+_ON_1X = 1e-9  # a mode this close to 1X (relative) rides on it
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,8 +66,10 @@ class CampbellDiagram(ReadOnlyArrays):
     |f| (rad/s, fixed frame), ``whirl`` +1 forward / −1 backward / 0 axial, ``damping`` ζ,
     ``kind``
     (indices into :data:`KINDS`) and ``ball_share``; NaN where no state was found.
-    ``critical_speeds``: (Ω, kind, whirl) where a cylindrical or conical rotor mode, forward
-    or backward, meets 1X."""
+    ``track``: which mode a column is — one number per mode, followed across speeds by its
+    shape (MAC) and frequency, so that a mode keeps its number where it crosses another or
+    changes kind.  ``critical_speeds``: (Ω, kind, whirl) where one tracked cylindrical or
+    conical rotor mode, forward or backward, meets 1X."""
 
     case: Case
     state: str
@@ -73,6 +79,7 @@ class CampbellDiagram(ReadOnlyArrays):
     damping: np.ndarray
     kind: np.ndarray
     ball_share: np.ndarray
+    track: np.ndarray
     critical_speeds: tuple[tuple[float, str, str], ...]
     status: RESULTS
     message: str
@@ -88,6 +95,7 @@ class CampbellDiagram(ReadOnlyArrays):
                     "damping_ratio": [_finite(v) for v in self.damping[:, j]],
                     "kind": [_kind(v) for v in self.kind[:, j]],
                     "ball_share": [_finite(v) for v in self.ball_share[:, j]],
+                    "track": [_count(v) for v in self.track[:, j]],
                 }
             )
         return {
@@ -136,6 +144,7 @@ class CampbellDiagram(ReadOnlyArrays):
                 "damping_ratio": (dims, self.damping, {"units": "1"}),
                 "kind": (dims, self.kind, {"description": ", ".join(KINDS)}),
                 "ball_share": (dims, self.ball_share, {"units": "1"}),
+                "track": (dims, self.track, {"description": "the mode, followed across speeds"}),
             },
             coords=coords,
             attrs={"state": self.state, "status": self.status.name, "message": self.message},
@@ -152,6 +161,10 @@ def _finite(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
+def _count(value: float) -> int | None:
+    return int(value) if math.isfinite(value) else None
+
+
 def _direction(value: float) -> str | None:
     if not math.isfinite(value) or value == 0:
         return None
@@ -164,23 +177,81 @@ def _kind(value: float) -> str | None:
 
 def _state_matrix(case: Case, state: str) -> tuple[np.ndarray, np.ndarray] | None:
     """The state matrix of the rotor alone (its rotor block, about the spin axis) or about
-    the balanced state (stable first, then least whirl), and the coordinates kept; None
+    the balanced state found by :func:`_searched_balanced`, and the coordinates kept; None
     without a balanced state."""
     if state == "rotor":
-        alone = rotor_alone(case)
-        # the linear rotor's matrix does not depend on its deflection: about its axis
-        matrix = compile_model(alone.layout).equilibrium_state_matrix(
-            np.zeros(5), alone.parameter_vector()
-        )
-        size = case.layout.size
-        return matrix, np.r_[0:5, size : size + 5]
-    model = compile_model(case.layout)
-    stable = [e for e in find_equilibria(case).equilibria if e.balanced]
-    if not stable:
-        return None
-    best = min(stable, key=lambda e: (e.stability.label != "stable", e.whirl_radius))
-    matrix = model.equilibrium_state_matrix(best.coordinates, case.parameter_vector())
+        return _rotor_matrix(case)
+    q = _searched_balanced(case)
+    return None if q is None else _balanced_matrix(case, q)
+
+
+def _rotor_matrix(case: Case) -> tuple[np.ndarray, np.ndarray]:
+    alone = rotor_alone(case)
+    # the linear rotor's matrix does not depend on its deflection: about its axis
+    matrix = compile_model(alone.layout).equilibrium_state_matrix(
+        np.zeros(5), alone.parameter_vector()
+    )
+    size = case.layout.size
+    return matrix, np.r_[0:5, size : size + 5]
+
+
+def _balanced_matrix(case: Case, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    matrix = compile_model(case.layout).equilibrium_state_matrix(q, case.parameter_vector())
     return matrix, np.arange(2 * case.layout.size)
+
+
+def _searched_balanced(case: Case) -> np.ndarray | None:
+    """The coordinates of the balanced state of :func:`find_equilibria` (stable first, then
+    least whirl); None without one."""
+    balanced = [e for e in find_equilibria(case).equilibria if e.balanced]
+    if not balanced:
+        return None
+    best = min(balanced, key=lambda e: (e.stability.label != "stable", e.whirl_radius))
+    return np.array(best.coordinates)
+
+
+def _followed_balanced(case: Case, previous: np.ndarray) -> np.ndarray | None:
+    """Newton from ``previous`` (the balanced state at the last speed) at ``case``'s speed:
+    the root where it converges and is still balanced and stable; else None."""
+    options = SearchOptions()
+    scales = scales_of(case)
+    settings = NewtonSettings(
+        scales.residual,
+        scales.variable,
+        options.tolerance,
+        options.max_iterations,
+        options.max_step,
+    )
+    model, params = compile_model(case.layout), case.parameter_vector()
+    result = model.newton_starts(previous[None, :], params, settings)
+    q = result.states[0]
+    if result.status[0] != NewtonStatus.CONVERGED or result.residuals[0] > ACCEPTED_RESIDUAL:
+        return None
+    if not is_balanced(case, q, options.balanced_tolerance, scales.length):
+        return None
+    matrix = model.equilibrium_state_matrix(q, params)
+    return q if classify(np.linalg.eigvals(matrix)).label == "stable" else None
+
+
+def _linearisations(
+    case: Case, grid: np.ndarray, state: str
+) -> Iterator[tuple[Case, tuple[np.ndarray, np.ndarray] | None]]:
+    """Per speed: the case there and its (state matrix, kept coordinates), or None. About
+    the balanced state, the state of :func:`_searched_balanced` at the first speed where
+    there is one, then followed by Newton from speed to speed (:func:`_followed_balanced`)
+    while it stays balanced and stable, so that the diagram is one state's; searched again
+    where it is lost."""
+    previous: np.ndarray | None = None
+    for omega in grid:
+        at = case.at_speed(float(omega))
+        if state == "rotor":
+            yield at, _rotor_matrix(at)
+            continue
+        q = None if previous is None else _followed_balanced(at, previous)
+        if q is None:
+            q = _searched_balanced(at)
+        previous = q
+        yield at, None if q is None else _balanced_matrix(at, q)
 
 
 def _whirl_pairs(case: Case, positions: dict[int, complex]) -> tuple[np.ndarray, np.ndarray]:
@@ -234,18 +305,15 @@ def _centre_and_tilt(centre: np.ndarray, tilt: np.ndarray) -> np.ndarray | None:
     return np.column_stack([pure_centre, pure_tilt])
 
 
-def _modes(case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float) -> np.ndarray:
-    """Rows (|f|, whirl, ζ, kind, ball share) of every mode with Im λ ≥ 0; whirl +1
-    forward, −1 backward, 0 axial."""
-    return _modes_and_shapes(case, matrix, keep, omega)[0]
-
-
 def _modes_and_shapes(
     case: Case, matrix: np.ndarray, keep: np.ndarray, omega: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The rows of :func:`_modes` and, per row, the mode's displacement part
+    """Rows (|f|, whirl, ζ, kind, ball share) of every mode with Im λ ≥ 0 (whirl +1
+    forward, −1 backward, 0 axial) and, per row, the mode's displacement part
     (x_c, y_c, z_c, γ₁, γ₂, β…) in the spinning frame (zeros where a coordinate is not kept),
-    scaled so that its largest scaled component is 1."""
+    scaled so that its largest scaled component is 1: the eigenvector of λ or of λ̄ whose
+    e^{+iΩt} component a₊ is the larger, so that a mode has one shape on both sides of 1X
+    (where Im λ changes sign)."""
     scales = scales_of(case)
     weights = np.concatenate([scales.variable, scales.variable])[keep]
     half = len(keep) // 2
@@ -281,7 +349,8 @@ def _modes_and_shapes(
             (abs(p[0] + 1j * p[1]) / 2, abs(np.conj(p[0]) + 1j * np.conj(p[1])) / 2)
             for p in (centre, tilt)
         )
-        f = lam.imag + omega if max(cf, tf) >= max(cb, tb) else omega - lam.imag
+        forward = max(cf, tf) >= max(cb, tb)
+        f = lam.imag + omega if forward else omega - lam.imag
         kind = "cylindrical" if max(cf, cb) >= max(tf, tb) else "conical"
         if axial > max(cf, cb, tf, tb):  # along the spin axis: the same in both frames
             kind, f = "axial", abs(lam.imag)
@@ -293,25 +362,90 @@ def _modes_and_shapes(
         whirl = 0.0 if kind == "axial" else float(np.sign(f))
         rows.append((abs(f), whirl, zeta, KINDS.index(kind), share))
         shape = np.zeros(case.layout.size, dtype=complex)
-        shape[keep[:half]] = v[:half]
+        shape[keep[:half]] = v[:half] if forward else np.conj(v[:half])
         shapes.append(shape / max(float(scaled.max(initial=0.0)), 1e-300))
     return np.array(rows), np.array(shapes).reshape(len(rows), case.layout.size)
 
 
-def _crossings(speeds: np.ndarray, frequency: np.ndarray, whirl: np.ndarray, kind: np.ndarray):
-    """(Ω, kind, whirl) where the lowest forward, and the lowest backward, cylindrical and
-    conical rotor mode meets 1X (a backward whirl is not excited by unbalance, but it is a
-    critical speed of the rotor all the same)."""
+def _mac(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """The modal assurance criterion |⟨a, b⟩|² / (|a|² |b|²) between the rows of two sets of
+    complex mode shapes (scaled coordinates): 1 for one shape, 0 for orthogonal ones."""
+    inner = np.abs(before.conj() @ after.T) ** 2
+    norms = np.outer(np.sum(np.abs(before) ** 2, axis=1), np.sum(np.abs(after) ** 2, axis=1))
+    return inner / np.maximum(norms, 1e-300)
+
+
+def _track_modes(
+    frequency: np.ndarray, whirl: np.ndarray, shapes: list[np.ndarray | None]
+) -> np.ndarray:
+    """Which mode each column is, per speed: modes are followed from one speed to the next
+    by the assignment (Hungarian method, :func:`scipy.optimize.linear_sum_assignment`) that
+    minimises Σ (1 − MAC) + |Δf| / (|f_a| + |f_b|) over the pairs, f the signed fixed-frame
+    frequency (a forward and a backward whirl of one plane have one shape, told apart by the
+    sign of f); a pair with MAC below
+    ``_SAME_MODE`` is no match, and a mode without a match starts a new track. NaN where no
+    mode is."""
+    from scipy.optimize import linear_sum_assignment
+
+    track = np.full(frequency.shape, np.nan)
+    signed = frequency * np.where(whirl == 0, 1.0, whirl)
+    previous: np.ndarray | None = None
+    count = 0
+    for i, current in enumerate(shapes):
+        if current is None or not len(current):
+            previous = None
+            continue
+        n = len(current)
+        ids = np.full(n, -1)
+        if previous is not None:
+            mac = _mac(shapes[i - 1], current)  # type: ignore[arg-type]
+            f0, f1 = signed[i - 1, : len(previous)], signed[i, :n]
+            cost = (
+                1.0
+                - mac
+                + np.abs(f0[:, None] - f1) / np.maximum(np.abs(f0[:, None]) + np.abs(f1), 1e-300)
+            )
+            for a, b in zip(*linear_sum_assignment(cost), strict=True):
+                if mac[a, b] >= _SAME_MODE:
+                    ids[b] = previous[a]
+        for b in np.flatnonzero(ids < 0):
+            ids[b], count = count, count + 1
+        track[i, :n] = ids
+        previous = ids
+    return track
+
+
+def _crossings(
+    speeds: np.ndarray,
+    frequency: np.ndarray,
+    whirl: np.ndarray,
+    kind: np.ndarray,
+    track: np.ndarray,
+) -> tuple[tuple[float, str, str], ...]:
+    """(Ω, kind, whirl) wherever one tracked cylindrical or conical rotor mode, forward or
+    backward, meets 1X (a backward whirl is not excited by unbalance, but it is a critical
+    speed of the rotor all the same): its distance from 1X changes sign between two speeds
+    where it is off 1X, and its kind and whirl are those at the nearer of the two; a
+    crossing of a ball or axial mode is none, and a mode that changes kind below or above
+    1X makes none. A sample within ``_ON_1X`` of 1X (a real eigenvalue in the spinning
+    frame, such as a family's neutral direction) is skipped: a mode that rides on 1X does
+    not cross it."""
     found = []
-    for index, name in enumerate(KINDS[:2]):
-        for sign, sense in ((1, "forward"), (-1, "backward")):
-            chosen = np.where((kind == index) & (whirl == sign), frequency, np.inf).min(axis=1)
-            gap = chosen - speeds
-            for a in np.flatnonzero(np.isfinite(gap[:-1]) & np.isfinite(gap[1:])):
-                if gap[a] == 0 or gap[a] * gap[a + 1] < 0:
-                    share = gap[a] / (gap[a] - gap[a + 1])
-                    speed = float(speeds[a] + share * (speeds[a + 1] - speeds[a]))
-                    found.append((speed, name, sense))
+    gap = frequency - speeds[:, None]
+    off = np.abs(gap) > _ON_1X * speeds[:, None]
+    for t in np.unique(track[np.isfinite(track)]):
+        rows, cols = np.nonzero((track == t) & off)
+        samples = list(zip(rows, cols, strict=True))
+        for (a, j), (b, k) in zip(samples, samples[1:], strict=False):
+            if gap[a, j] * gap[b, k] >= 0:
+                continue
+            share = gap[a, j] / (gap[a, j] - gap[b, k])
+            row, col = (a, j) if share < 0.5 else (b, k)
+            if kind[row, col] >= 2:  # axial or ball
+                continue
+            speed = float(speeds[a] + share * (speeds[b] - speeds[a]))
+            sense = "forward" if whirl[row, col] > 0 else "backward"
+            found.append((speed, KINDS[int(kind[row, col])], sense))
     return tuple(sorted(found))
 
 
@@ -324,10 +458,17 @@ def campbell(
         raise ValueError(f"state {state!r}: must be one of {', '.join(STATES)}")
     grid = np.asarray(speeds, dtype=float)
     rows: list[np.ndarray | None] = []
-    for omega in grid:
-        at = case.with_overrides({"operation.speed": float(omega)})
-        linear = _state_matrix(at, state)
-        rows.append(None if linear is None else _modes(at, *linear, float(omega)))
+    shapes: list[np.ndarray | None] = []
+    weights = scales_of(case).variable
+    for omega, (at, linear) in zip(grid, _linearisations(case, grid, state), strict=True):
+        if linear is None:
+            rows.append(None)
+            shapes.append(None)
+            continue
+        modes, found = _modes_and_shapes(at, *linear, float(omega))
+        order = np.argsort(modes[:, 0]) if len(modes) else np.arange(0)
+        rows.append(modes[order])
+        shapes.append(found[order] / weights)
     width = max((len(r) for r in rows if r is not None), default=0)
     shape = (len(grid), width)
     frequency, whirl, damping = (
@@ -339,12 +480,12 @@ def campbell(
     for i, r in enumerate(rows):
         if r is None or not len(r):
             continue
-        r = r[np.argsort(r[:, 0])]
         n = len(r)
         frequency[i, :n], whirl[i, :n], damping[i, :n] = r[:, 0], r[:, 1], r[:, 2]
         kind[i, :n], share[i, :n] = r[:, 3], r[:, 4]
     missing = sum(r is None for r in rows)
-    critical = _crossings(grid, frequency, whirl, kind)
+    track = _track_modes(frequency, whirl, shapes)
+    critical = _crossings(grid, frequency, whirl, kind, track)
     status = RESULTS.partial if missing else RESULTS.successful
     message = (
         f"{len(grid)} speeds about the {'rotor alone' if state == 'rotor' else 'balanced state'}"
@@ -354,7 +495,7 @@ def campbell(
             f"; no {'equilibrium' if state == 'rotor' else 'balanced state'} at {missing} speeds"
         )
     return CampbellDiagram(
-        case, state, grid, frequency, whirl, damping, kind, share, critical, status, message
+        case, state, grid, frequency, whirl, damping, kind, share, track, critical, status, message
     )
 
 
@@ -403,7 +544,7 @@ def mode_shapes(case: Case, speed: float, state: str = "rotor") -> ModeShapes | 
     :func:`campbell`); None about ``"balanced"`` where there is no balanced state."""
     if state not in STATES:
         raise ValueError(f"state {state!r}: must be one of {', '.join(STATES)}")
-    at = case.with_overrides({"operation.speed": float(speed)})
+    at = case.at_speed(float(speed))
     linear = _state_matrix(at, state)
     if linear is None:
         return None

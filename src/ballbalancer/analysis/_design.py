@@ -168,7 +168,7 @@ class _Evaluator:
         mass = sum(plane.balls * plane.ball_mass for plane in built.planes)
         whirls, tilts, missing = [], [], 0
         for speed in self.band:
-            at = built.with_overrides({"operation.speed": float(speed)})
+            at = built.at_speed(float(speed))
             stable = [e for e in find_equilibria(at).equilibria if e.stability.label == "stable"]
             if not stable:
                 missing += 1
@@ -191,10 +191,7 @@ class _Evaluator:
 
         assert self.min_p is not None
         options = BasinOptions(samples=self.samples)
-        least = min(
-            basin_estimate(built.with_overrides({"operation.speed": float(s)}), options).p_balanced
-            for s in self.band
-        )
+        least = min(basin_estimate(built.at_speed(float(s)), options).p_balanced for s in self.band)
         return (self.min_p - least) / self.min_p
 
 

@@ -92,7 +92,7 @@ def response_curve(
     values = _grid_values(case, ["operation.speed"], [grid], workers)
     curve = _dataset(case, ["operation.speed"], [grid], values)
     if has_friction(case):
-        band = np.array([_friction_band(case.with_overrides({"operation.speed": w})) for w in grid])
+        band = np.array([_friction_band(case.at_speed(w)) for w in grid])
         for k, name in enumerate(("friction_best_whirl", "friction_worst_whirl")):
             what = "least" if k == 0 else "largest"
             description = f"{what} whirl over the friction zone of the stable state"

@@ -26,6 +26,7 @@ Physical constants never get defaults: a forgotten key is an error, not a silent
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping
@@ -206,6 +207,17 @@ class Case:
         (3, 0.087266)
         """
         return Case.from_dict(apply_overrides(self.to_dict(), overrides))
+
+    def at_speed(self, speed: float) -> Case:
+        """A validated copy at another operating speed ``speed`` (rad/s): equal to
+        ``with_overrides({"operation.speed": speed})``, without re-reading the other
+        sections (no other section's checks involve the speed).
+
+        >>> from ballbalancer import reference_case
+        >>> reference_case().at_speed(120.0).operation.speed
+        120.0
+        """
+        return dataclasses.replace(self, operation=Operation(speed=speed))
 
     # --- export -----------------------------------------------------------------------
 

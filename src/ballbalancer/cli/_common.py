@@ -243,41 +243,15 @@ def derived_table(case: Case) -> Table:
     mass = "m + n m_b" if len(case.planes) <= 1 else "m + Σ n_j m_bj"
     table.add_row(f"total mass M = {mass}", format_value(case.total_mass), "kg")
     rpm = 60.0 / (2.0 * math.pi)
-    alone = math.sqrt(case.support.radial_stiffness / case.rotor.mass)
-    for label, value in (
-        (f"critical speed sqrt({stiffness}/M), rotor with its balls", omega_c),
-        (f"critical speed sqrt({stiffness}/m), rotor alone ('without balancer')", alone),
-    ):
-        table.add_row(label, format_value(value), "rad/s")
-        table.add_row(label, format_value(value * rpm), "rpm")
-    conical = _conical_critical_speed(case)
-    if conical is not None:
-        words, value = conical
-        if math.isfinite(value):
-            table.add_row(words, format_value(value), "rad/s")
-            table.add_row(words, format_value(value * rpm), "rpm")
-        else:
-            table.add_row(words, "none", "")
+    label = f"omega_c = sqrt({stiffness}/M), mass M with the balls (the paper's speed scale)"
+    table.add_row(label, format_value(omega_c), "rad/s")
+    table.add_row(label, format_value(omega_c * rpm), "rpm")
     ratio = format_value(case.operation.speed / omega_c)
     table.add_row(f"speed ratio omega / sqrt({stiffness}/M)", ratio, "")
     layout = case.layout
     kind = "time-periodic in the rotating frame" if layout.periodic else "autonomous"
     table.add_row("model layout", f"{layout.key} ({kind})", "")
     return table
-
-
-def _conical_critical_speed(case: Case) -> tuple[str, float] | None:
-    """The forward conical mode's 1X crossing on the paper's centroid supports: the root of
-    (J_T − J_p) Ω² = k_T with the rotor's own inertias (the balls' add to both); inf with
-    J_p ≥ J_T (the mode never meets 1X); None with bearings (their tilt stiffness couples
-    the modes: see `continue`)."""
-    if case.bearings:
-        return None
-    rotor, k_t = case.rotor, case.support.torsional_stiffness
-    words = "conical critical speed sqrt(k_T/(J_T - J_p)), rotor inertias"
-    if rotor.inertia_transverse <= rotor.inertia_polar or k_t is None:
-        return words + ": none, J_p >= J_T", math.inf
-    return words, math.sqrt(k_t / (rotor.inertia_transverse - rotor.inertia_polar))
 
 
 def model_words(case: Case) -> str:

@@ -73,7 +73,7 @@ def outcome_section(run: Trajectory, svg: Callable[[Figure], str]) -> str:
     )
     if refined.kind != "periodic" or refined.state is None or refined.ball_drift_rates is None:
         return words  # not periodic, or shooting did not refine it
-    case = run.case.with_overrides({"operation.speed": float(run.omega[-1])})
+    case = run.case.at_speed(float(run.omega[-1]))
     turns = np.round(np.asarray(refined.ball_drift_rates) * refined.period / (2 * np.pi))
     lap = measure_orbit(case, np.array(refined.state), refined.period, turns)
     return (
@@ -90,7 +90,7 @@ def basins_section(case: Case, svg: Callable[[Figure], str]) -> str:
     options = BasinOptions(samples=_SAMPLES)
     rows = []
     for speed in speeds:
-        estimate = basin_estimate(case.with_overrides({"operation.speed": float(speed)}), options)
+        estimate = basin_estimate(case.at_speed(float(speed)), options)
         rows.append((estimate.p_balanced, *estimate.interval))
     values = np.array(rows)
     data = xr.Dataset(

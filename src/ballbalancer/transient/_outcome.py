@@ -113,7 +113,7 @@ def run_outcome(run: Trajectory) -> Outcome:
     model = compile_model(case.layout)
     params = case.parameter_vector()
     params[_OMEGA] = float(run.omega[-1])
-    scales = scales_of(case.with_overrides({"operation.speed": float(run.omega[-1])}))
+    scales = scales_of(case.at_speed(float(run.omega[-1])))
     q = np.array(run.final_state[:size])
     if has_contact(case):
         state = contact_state_at(case, model, params, q, scales)
@@ -197,7 +197,7 @@ def _forced(run: Trajectory) -> Outcome | None:
     speed = float(run.omega[-1])
     if len(run.times) < 2 or not speed > 0 or np.ptp(run.omega[-len(run.omega) // 10 :]) > 0:
         return None
-    at = case.with_overrides({"operation.speed": speed})
+    at = case.at_speed(speed)
     angle = math.fmod(run.profile.spin_angle(float(run.times[-1])), 2 * math.pi)
     try:
         start, _ = OrbitFlow(at).variational(
@@ -254,7 +254,7 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         return _motion(run, outcome) if moving else outcome
     if outcome is None or outcome.kind != "periodic" or outcome.state is None:
         return outcome
-    case = run.case.with_overrides({"operation.speed": float(run.omega[-1])})
+    case = run.case.at_speed(float(run.omega[-1]))
     orbit = shoot_orbit(case, np.array(outcome.state), outcome.period)
     if orbit is None:
         return replace(outcome, message=outcome.message + "; shooting did not converge")
