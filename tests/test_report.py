@@ -84,6 +84,41 @@ def test_geometry_of_the_3d_view_is_the_characteristic(results) -> None:
     assert characteristic_geometry(CASE, moved)["distances"][0] > 1e-6
 
 
+def test_the_3d_view_fits_its_frame_and_exaggerates_the_tilt(results, tmp_path) -> None:
+    """Issue 14: the scene's axis ranges hold every point drawn, with a margin, and the
+    figure resizes with its page; ``tilt_exaggerate`` draws the tilt k times larger while
+    the legend gives d_i of the true state; the report's stylesheet sizes only its own
+    figures' SVGs (not plotly's nested layers, which it used to squash)."""
+    from ballbalancer.plot import plot_characteristic_3d
+    from ballbalancer.report import ReportOptions
+
+    stable = results["equilibria"].stable[0]
+    for tilt in (1.0, 50.0):
+        fig = plot_characteristic_3d(
+            CASE, stable.coordinates, exaggerate=200.0, tilt_exaggerate=tilt
+        )
+        for name in "xyz":
+            low, high = getattr(fig.layout.scene, f"{name}axis").range
+            for trace in fig.data:
+                values = np.asarray(getattr(trace, name), dtype=float).ravel()
+                values = values[np.isfinite(values)]
+                assert low < values.min() and values.max() < high, (name, trace.name)
+        assert fig.layout.autosize
+        labels = [t.name for t in fig.data if t.name.startswith("perpendicular")]
+        assert labels and all("d = " in label for label in labels)
+        assert all(float(label.split("d = ")[1].split(" m")[0]) < 1e-11 for label in labels)
+    rim = next(t for t in fig.data if t.name == "rotor rim")
+    drawn = np.ptp(np.asarray(rim.z, dtype=float)) / 1e3  # the rim's axial extent, m
+    radius = 1.15 * CASE.balancer.track_radius
+    tilt = float(np.arccos(np.cos(stable.coordinates[3]) * np.cos(stable.coordinates[4])))
+    assert drawn == pytest.approx(2 * radius * np.sin(50 * tilt), rel=2e-2)
+    with pytest.raises(ValueError, match="tilt_exaggerate"):
+        ReportOptions(tilt_exaggerate=0.0)
+    page = build_report(CASE, tmp_path / "3d.html", options=ReportOptions(sections=("3d",)))
+    text = page.read_text()
+    assert ".figure>svg{" in text and ".figure svg{" not in text
+
+
 @pytest.mark.skipif(
     CHROMIUM is None, reason="Debian's chromium is not installed (.ci/run installs it)"
 )
@@ -185,3 +220,5 @@ def test_report_options_pick_the_range_the_run_up_and_the_sections(tmp_path) -> 
     assert "Equations" not in page and "50 rad/s" in page  # the ramp asked for
     refused = CliRunner().invoke(app, [*args, "--sections", "equilibria,poetry"])
     assert refused.exit_code == 2 and "--sections" in refused.stderr
+    refused = CliRunner().invoke(app, [*args, "--exaggerate-tilt", "0"])
+    assert refused.exit_code == 2 and "--exaggerate-tilt 0.0: must be > 0" in refused.stderr

@@ -84,7 +84,10 @@ def report(
         typer.Option("--sections", help="Some of the sections, comma-separated (default all)."),
     ] = None,
     exaggerate: Annotated[
-        float, typer.Option("--exaggerate", help="The 3D view's factor on whirl and tilt.")
+        float, typer.Option("--exaggerate", help="The 3D view's factor on the whirl.")
+    ] = 1.0,
+    exaggerate_tilt: Annotated[
+        float, typer.Option("--exaggerate-tilt", help="The 3D view's factor on the tilt.")
     ] = 1.0,
     overrides: SetOption = None,
 ) -> None:
@@ -106,13 +109,14 @@ def report(
             if sections is None
             else tuple(name.strip() for name in sections.split(",") if name.strip())
         )
-        options = ReportOptions(speeds, profile, duration, chosen, exaggerate)
+        options = ReportOptions(speeds, profile, duration, chosen, exaggerate, exaggerate_tilt)
     except (CaseError, ValueError) as exc:
         message = (
             str(exc)
             .replace("report sections", "--sections")
             .replace("report duration", "--duration")
         )
+        message = message.replace("report tilt_exaggerate", "--exaggerate-tilt")
         fail(message.replace("report exaggerate", "--exaggerate"))
     _write_report(loaded, output, options)
     Console().print(f"wrote {output}")

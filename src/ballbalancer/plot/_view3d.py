@@ -4,7 +4,7 @@ At an equilibrium: the rotor plane (disc), every balancer plane's tilted track, 
 the spin axis Z, each track's central axis L2 and, from each ball, the perpendicular to the
 spin axis L1i — which meets L2 (d_i = 0, Eqs. 28–33).  Positions are in the rotating
 frame ``<xyz>_o`` in mm; ``exaggerate`` multiplies the whirl offset of C (micrometres
-otherwise invisible) — the angles are drawn true.
+otherwise invisible) and ``tilt_exaggerate`` the tilts; by default both are drawn true.
 """
 
 from __future__ import annotations
@@ -63,14 +63,25 @@ def characteristic_geometry(case: Case, q: np.ndarray, plane: int = 0) -> dict[s
 
 
 def plot_characteristic_3d(
-    case: Case, q: np.ndarray, *, exaggerate: float = 1.0, title: str | None = None
+    case: Case,
+    q: np.ndarray,
+    *,
+    exaggerate: float = 1.0,
+    tilt_exaggerate: float = 1.0,
+    title: str | None = None,
 ) -> go.Figure:
     """Plotly figure (rotate, zoom) of the geometric characteristic at the state ``q``, with
-    every balancer plane (the rotor alone: its disc and the spin axis)."""
+    every balancer plane (the rotor alone: its disc and the spin axis).
+
+    ``exaggerate`` multiplies the whirl offset of C, ``tilt_exaggerate`` the tilts γ₁, γ₂
+    (the drawing is then of the exaggerated state, where d_i need not vanish; the legend
+    gives d_i of the true state). The scene's axes are fitted to everything drawn, with a
+    margin, and the figure resizes with its container."""
     import plotly.graph_objects as go
 
     shown = np.array(q, dtype=float)
     shown[:2] *= exaggerate
+    shown[3:5] *= tilt_exaggerate
     mm = 1e3
     radius = max((plane.track_radius for plane in case.planes), default=0.0) or _rotor_size(shown)
     angles = np.linspace(0, 2 * np.pi, 120)
@@ -94,22 +105,43 @@ def plot_characteristic_3d(
     span = 1.4 * radius + max((abs(p.axial_offset) for p in case.planes), default=0.0)
     _line(fig, np.array([[0, 0, -span], [0, 0, span]]), "spin axis Z", "black", 4)
     for j, plane in enumerate(case.planes):
-        _draw_plane(fig, case, shown, j, ring * plane.track_radius, 1.4 * plane.track_radius)
+        true = characteristic_geometry(case, np.asarray(q, dtype=float), j)["distances"]
+        _draw_plane(fig, case, shown, j, ring * plane.track_radius, 1.4 * plane.track_radius, true)
+    drawn = f" (whirl ×{exaggerate:g}, tilt ×{tilt_exaggerate:g})"
     fig.update_layout(
         title=title
         or "Spatial geometric characteristic: each ball's perpendicular to the "
-        "spin axis meets the track axis",
-        scene={
-            "xaxis_title": "x [mm]",
-            "yaxis_title": "y [mm]",
-            "zaxis_title": "z [mm]",
-            "aspectmode": "data",
-        },
+        "spin axis meets the track axis"
+        + (drawn if (exaggerate, tilt_exaggerate) != (1.0, 1.0) else ""),
+        scene=_fitted_scene(fig),
         legend={"font": {"size": 10}},
         margin={"l": 0, "r": 0, "t": 40, "b": 0},
         height=560,
+        autosize=True,
     )
     return fig
+
+
+def _fitted_scene(fig: go.Figure) -> dict[str, object]:
+    """Axis ranges around every point drawn (mm), 8 % of the largest extent on each side,
+    in true proportion (``aspectmode="data"``), seen from a camera far enough out for the
+    whole box to stay in the frame."""
+    points = []
+    for trace in fig.data:
+        xyz = [np.asarray(getattr(trace, name), dtype=float).ravel() for name in "xyz"]
+        points.append(np.column_stack(xyz))
+    cloud = np.concatenate(points)
+    cloud = cloud[np.all(np.isfinite(cloud), axis=1)]
+    low, high = cloud.min(axis=0), cloud.max(axis=0)
+    pad = 0.08 * float(np.max(high - low)) or 1.0
+    ranges = [[float(a - pad), float(b + pad)] for a, b in zip(low, high, strict=True)]
+    scene: dict[str, object] = {
+        "aspectmode": "data",
+        "camera": {"eye": {"x": 1.6, "y": 1.6, "z": 1.0}},
+    }
+    for name, span in zip("xyz", ranges, strict=True):
+        scene[f"{name}axis"] = {"title": f"{name} [mm]", "range": span}
+    return scene
 
 
 def _rotor_size(q: np.ndarray) -> float:
@@ -138,9 +170,16 @@ def _line(
 
 
 def _draw_plane(
-    fig: go.Figure, case: Case, q: np.ndarray, plane: int, ring: np.ndarray, span: float
+    fig: go.Figure,
+    case: Case,
+    q: np.ndarray,
+    plane: int,
+    ring: np.ndarray,
+    span: float,
+    distances: np.ndarray,
 ) -> None:
-    """Plane ``plane``'s track, track axis L2, balls, and the perpendiculars L1i."""
+    """Plane ``plane``'s track, track axis L2, balls, and the perpendiculars L1i, labelled
+    with ``distances`` d_i."""
     import plotly.graph_objects as go
 
     mm = 1e3
@@ -161,7 +200,7 @@ def _draw_plane(
         )
     )
     for k, (ball, foot) in enumerate(zip(balls, geo["feet"], strict=True)):
-        name = f"perpendicular L1,{k + 1}{label} (d = {geo['distances'][k]:.0e} m)"
+        name = f"perpendicular L1,{k + 1}{label} (d = {distances[k]:.0e} m)"
         _line(fig, np.array([ball, foot]), name, "#8e44ad", 3)
     fig.add_trace(
         go.Scatter3d(

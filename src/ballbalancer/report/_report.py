@@ -77,7 +77,7 @@ h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-to
 table{border-collapse:collapse;font-size:.9em;margin:.5em 0}
 td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}
 td:first-child,th:first-child{text-align:left}.eq{overflow-x:auto;margin:.4em 0}
-.figure{margin:1em 0}.figure svg{max-width:100%;height:auto}.note{color:#555;font-size:.9em}
+.figure{margin:1em 0}.figure>svg{max-width:100%;height:auto}.note{color:#555;font-size:.9em}
 .stable{color:#1f77b4;font-weight:600}.unstable{color:#d62728}.marginal{color:#ff7f0e}
 """
 
@@ -240,14 +240,15 @@ class ReportOptions:
     ``speeds``: the (low, high) range of the response curve, the continuation and the
     Campbell diagram, rad/s (default 0.3–5 ω_c); ``run_up``: the speed profile of the run-up
     (default 0.3 ω_c to the case's speed over 10 s, then constant; a motor drives its own),
-    over ``duration`` s; ``sections``: some of :data:`REPORT_SECTIONS`; ``exaggerate``: the
-    3D view's factor on the whirl and tilt."""
+    over ``duration`` s; ``sections``: some of :data:`REPORT_SECTIONS`; ``exaggerate`` and
+    ``tilt_exaggerate``: the 3D view's factors on the whirl and on the tilt."""
 
     speeds: tuple[float, float] | None = None
     run_up: SpeedProfile | None = None
     duration: float = 30.0
     sections: tuple[str, ...] = REPORT_SECTIONS
     exaggerate: float = 1.0
+    tilt_exaggerate: float = 1.0
 
     def __post_init__(self) -> None:
         unknown = [s for s in self.sections if s not in REPORT_SECTIONS]
@@ -260,8 +261,10 @@ class ReportOptions:
             raise ValueError(f"report speeds {self.speeds!r}: need 0 < low < high (rad/s)")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise ValueError(f"report duration {self.duration!r} s: must be > 0")
-        if not (math.isfinite(self.exaggerate) and self.exaggerate > 0):
-            raise ValueError(f"report exaggerate {self.exaggerate!r}: must be > 0")
+        for name in ("exaggerate", "tilt_exaggerate"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"report {name} {value!r}: must be > 0")
 
 
 def run_up_transient(case: Case, options: ReportOptions) -> Trajectory:
@@ -348,9 +351,8 @@ def build_report(
         parts["basins"] = f"<h2>Probability of balancing</h2>{basins_section(case, _svg)}"
     if "3d" in wanted:
         step("3D view")
-        parts["3d"] = _view_part(
-            case, stable or (found.equilibria[0] if found.equilibria else None), chosen.exaggerate
-        )
+        shown = stable or (found.equilibria[0] if found.equilibria else None)
+        parts["3d"] = _view_part(case, shown, chosen.exaggerate, chosen.tilt_exaggerate)
     step("writing")
     body = "\n".join(parts[name] for name in REPORT_SECTIONS if name in parts)
     page = _page(case, body)
@@ -425,14 +427,20 @@ def _run_up_part(run: Trajectory) -> str:
     )
 
 
-def _view_part(case: Case, shown: Equilibrium | None, exaggerate: float) -> str:
+def _view_part(case: Case, shown: Equilibrium | None, exaggerate: float, tilt: float) -> str:
     if shown is None:
         return "<h2>Geometric characteristic (3D)</h2><p>No equilibrium: nothing to show.</p>"
-    view = plot_characteristic_3d(case, shown.coordinates, exaggerate=exaggerate)
-    view_html = view.to_html(
-        full_html=False, include_plotlyjs=True, div_id="view3d", config={"displaylogo": False}
+    view = plot_characteristic_3d(
+        case, shown.coordinates, exaggerate=exaggerate, tilt_exaggerate=tilt
     )
-    scale = "" if exaggerate == 1.0 else f" Whirl and tilt drawn {exaggerate:g}× larger."
+    view_html = view.to_html(
+        full_html=False,
+        include_plotlyjs=True,
+        div_id="view3d",
+        config={"displaylogo": False, "responsive": True},
+    )
+    scale = "" if exaggerate == 1.0 else f" Whirl drawn {exaggerate:g}× larger."
+    scale += "" if tilt == 1.0 else f" Tilt drawn {tilt:g}× larger (d_i as at the true state)."
     return (
         "<h2>Geometric characteristic (3D)</h2><p>At the stable equilibrium: the "
         "perpendicular from each ball to the spin axis meets the track's central axis "
