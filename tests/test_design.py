@@ -64,6 +64,36 @@ def test_the_front_trades_ball_mass_for_whirl() -> None:
     assert isinstance(found.best.values["balancer.balls"], int)
 
 
+def test_following_the_states_across_the_band_equals_a_search_at_every_speed() -> None:
+    """The design's worst whirl, from stable states followed by Newton across the band,
+    equals the least whirl of a stable state that a full search finds at every band speed,
+    to 1e-9, on each design of the Pareto front (skewed track: θ = 3°, so no families)."""
+    from ballbalancer import find_equilibria
+    from ballbalancer.analysis import station_whirl
+
+    case = reference_case().with_overrides({"balancer.tilt": "3 deg"})
+    band = np.linspace(1.5, 3.0, 4) * case.critical_speed
+    variables = [
+        DesignVariable("balancer.ball_mass", 5e-3, 200e-3),
+        DesignVariable("balancer.balls", 2, 4, integer=True),
+    ]
+    found = design(case, variables, band, maxiter=4, popsize=5)
+    assert len(found.pareto) >= 3
+    for point in found.pareto:
+        built = case.with_overrides(
+            {
+                "balancer.ball_mass": point.values["balancer.ball_mass"],
+                "balancer.balls": int(point.values["balancer.balls"]),
+            }
+        )
+        worst = 0.0
+        for speed in band:
+            at = built.at_speed(float(speed))
+            stable = [e for e in find_equilibria(at).equilibria if e.stability.label == "stable"]
+            worst = max(worst, min(station_whirl(at, e.coordinates) for e in stable))
+        assert point.whirl == pytest.approx(worst, rel=1e-9), point.values
+
+
 def test_design_command(tmp_path) -> None:
     """``design --json`` gives the contract (``best`` maps registry keys to SI values);
     bad --vary, --objective and --band values are refused with exit status 2."""

@@ -33,9 +33,11 @@ from ._design import design as design
 from ._equilibria import canonical_states as canonical_states
 from ._equilibria import cluster_roots as cluster_roots
 from ._equilibria import find_equilibria as find_equilibria
+from ._equilibria import follow_equilibrium as follow_equilibrium
 from ._equilibria import is_balanced as is_balanced
 from ._equilibria import lattice_starts as lattice_starts
 from ._equilibria import scaled_distances as scaled_distances
+from ._equilibria import station_whirl as station_whirl
 from ._equilibrium_set import Equilibrium as Equilibrium
 from ._equilibrium_set import EquilibriumSet as EquilibriumSet
 from ._equilibrium_set import SearchOptions as SearchOptions

@@ -33,14 +33,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._results import ReadOnlyArrays
-from .._status import RESULTS, NewtonStatus
+from .._status import RESULTS
 from ..case import Case
-from ..compiled import NewtonSettings, compile_model
-from ._equilibria import ACCEPTED_RESIDUAL, find_equilibria, is_balanced
+from ..compiled import compile_model
+from ._contact import has_contact
+from ._equilibria import find_equilibria, follow_equilibrium, is_balanced
 from ._equilibrium_set import SearchOptions
 from ._maps import rotor_alone
 from ._scales import scales_of
-from ._stability import classify
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -211,26 +211,15 @@ def _searched_balanced(case: Case) -> np.ndarray | None:
 
 
 def _followed_balanced(case: Case, previous: np.ndarray) -> np.ndarray | None:
-    """Newton from ``previous`` (the balanced state at the last speed) at ``case``'s speed:
-    the root where it converges and is still balanced and stable; else None."""
-    options = SearchOptions()
-    scales = scales_of(case)
-    settings = NewtonSettings(
-        scales.residual,
-        scales.variable,
-        options.tolerance,
-        options.max_iterations,
-        options.max_step,
-    )
-    model, params = compile_model(case.layout), case.parameter_vector()
-    result = model.newton_starts(previous[None, :], params, settings)
-    q = result.states[0]
-    if result.status[0] != NewtonStatus.CONVERGED or result.residuals[0] > ACCEPTED_RESIDUAL:
+    """:func:`follow_equilibrium` from ``previous`` (the balanced state at the last speed):
+    the root where it is still balanced and stable; else None."""
+    if has_contact(case):
         return None
-    if not is_balanced(case, q, options.balanced_tolerance, scales.length):
+    followed = follow_equilibrium(case, previous)
+    if followed is None or followed[1].label != "stable":
         return None
-    matrix = model.equilibrium_state_matrix(q, params)
-    return q if classify(np.linalg.eigvals(matrix)).label == "stable" else None
+    options, q = SearchOptions(), followed[0]
+    return q if is_balanced(case, q, options.balanced_tolerance, scales_of(case).length) else None
 
 
 def _linearisations(

@@ -3,9 +3,13 @@ r"""Balancer design for a speed band: :func:`design`.
 The designer varies registry parameters — continuous ones between bounds (a ball mass, a
 track radius, a damping) and whole numbers (the balls per plane) — and asks for the design
 that keeps the rotor quietest over a band of speeds, or the lightest one that still balances
-it there.  At each band speed the design's equilibria are found (:func:`find_equilibria`)
-and the least whirl of a stable one is kept (the worst whirl of the rotor axis over the
-balance stations, as ``Equilibrium.balanced`` measures it).
+it there.  At the band's first speed every stable equilibrium of the design is found
+(:func:`find_equilibria`); from speed to speed they are followed by Newton
+(:func:`follow_equilibrium`), and searched for again wherever none of them stays stable.
+At each speed the least whirl of a stable one is kept (the worst whirl of the rotor axis
+over the balance stations, as ``Equilibrium.balanced`` measures it).  Following is exact for
+the states it follows; a stable state born inside the band while a followed one stays
+stable is not seen (it could only lower the whirl).
 
 * **Constraint:** at every band speed a stable state whirls at most ``limit`` (default 5 %
   of ε, the ``balanced`` rule); the design must build (the balls fit on their track); and,
@@ -37,7 +41,8 @@ import numpy as np
 
 from .._status import RESULTS
 from ..case import Case, CaseError
-from ._equilibria import find_equilibria, station_whirl
+from ._contact import has_contact
+from ._equilibria import find_equilibria, follow_equilibrium, station_whirl
 
 __all__ = ["OBJECTIVES", "DesignPoint", "DesignResult", "DesignVariable", "design"]
 
@@ -167,15 +172,16 @@ class _Evaluator:
             return DesignPoint(values, math.nan, math.inf, math.inf, _NOT_BUILT)
         mass = sum(plane.balls * plane.ball_mass for plane in built.planes)
         whirls, tilts, missing = [], [], 0
+        states: list[np.ndarray] = []
         for speed in self.band:
             at = built.at_speed(float(speed))
-            stable = [e for e in find_equilibria(at).equilibria if e.stability.label == "stable"]
-            if not stable:
+            states = _stable_states(at, states)
+            if not states:
                 missing += 1
                 continue
-            best = min(stable, key=lambda e: station_whirl(at, e.coordinates))
-            whirls.append(station_whirl(at, best.coordinates))
-            tilts.append(best.tilt)
+            best = min(states, key=lambda q: station_whirl(at, q))
+            whirls.append(station_whirl(at, best))
+            tilts.append(math.acos(min(1.0, math.cos(best[3]) * math.cos(best[4]))))
         if missing:
             return DesignPoint(values, mass, math.inf, math.inf, _NO_STATE * missing)
         whirl, tilt = max(whirls), max(tilts)
@@ -193,6 +199,20 @@ class _Evaluator:
         options = BasinOptions(samples=self.samples)
         least = min(basin_estimate(built.at_speed(float(s)), options).p_balanced for s in self.band)
         return (self.min_p - least) / self.min_p
+
+
+def _stable_states(case: Case, previous: list[np.ndarray]) -> list[np.ndarray]:
+    """The stable equilibria of ``case`` the band's whirl is taken over: those of the last
+    speed (``previous``) followed here by Newton (:func:`follow_equilibrium`) while they stay
+    stable; a full :func:`find_equilibria` at the band's first speed, wherever none of them
+    stays stable, and for balls in contact."""
+    if previous and not has_contact(case):
+        followed = [follow_equilibrium(case, q) for q in previous]
+        kept = [f[0] for f in followed if f is not None and f[1].label == "stable"]
+        if kept:
+            return kept
+    found = find_equilibria(case).equilibria
+    return [np.array(e.coordinates) for e in found if e.stability.label == "stable"]
 
 
 def _pareto(points: Sequence[DesignPoint]) -> tuple[DesignPoint, ...]:

@@ -39,13 +39,14 @@ from ._contact import has_contact
 from ._contact_equilibria import contact_states, free_state_gaps
 from ._equilibrium_set import Equilibrium, EquilibriumSet, SearchOptions
 from ._scales import Scales, scales_of
-from ._stability import classify, classify_transverse
+from ._stability import Stability, classify, classify_transverse
 
 __all__ = [
     "balance_stations",
     "canonical_states",
     "cluster_roots",
     "find_equilibria",
+    "follow_equilibrium",
     "is_balanced",
     "lattice_starts",
     "scaled_distances",
@@ -393,3 +394,32 @@ def _no_steady_states(case: Case, options: SearchOptions) -> EquilibriumSet:
         iterations=0,
         wall_time=0.0,
     )
+
+
+def follow_equilibrium(
+    case: Case, start: np.ndarray, *, options: SearchOptions | None = None
+) -> tuple[np.ndarray, Stability] | None:
+    """Newton from ``start`` (an equilibrium of a nearby case, e.g. at the last speed of a
+    grid) on ``case``'s equations, with the search's settings: the root and its stability,
+    or None where Newton does not converge to a root :func:`find_equilibria` would list
+    (residual, tilt).  One start, so it finds that equilibrium only, not every one; not for
+    cases whose balls touch (their equilibria are :func:`find_equilibria`'s chains)."""
+    if has_contact(case) or case.layout.periodic:
+        raise ValueError("follow_equilibrium: not for balls in contact or time-periodic cases")
+    options = options or SearchOptions()
+    scales = scales_of(case)
+    settings = NewtonSettings(
+        scales.residual,
+        scales.variable,
+        options.tolerance,
+        options.max_iterations,
+        options.max_step,
+    )
+    model, params = compile_model(case.layout), case.parameter_vector()
+    result = model.newton_starts(np.asarray(start, dtype=float)[None, :], params, settings)
+    q = result.states[0]
+    if result.status[0] != NewtonStatus.CONVERGED or result.residuals[0] > ACCEPTED_RESIDUAL:
+        return None
+    if np.any(np.abs(q[3:5]) > options.max_tilt):
+        return None
+    return q, classify(np.linalg.eigvals(model.equilibrium_state_matrix(q, params)))
