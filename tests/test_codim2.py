@@ -163,3 +163,33 @@ def test_fold_curvature_is_the_branch_curvature(points) -> None:
     fitted = 2 * np.polyfit(sigma[near], branch.parameter[near] - fold.parameter, 2)[0]
     assert curve.curvature[0] == pytest.approx(fitted, rel=1e-3)
     assert curve.curvature[0] < 0  # the branch turns back below the fold's speed
+
+
+def test_no_codimension_two_point_where_a_null_vector_flips_sign() -> None:
+    """The fold curve from the reference rotor's 117.55 rad/s fold, continued in the track
+    tilt θ to 0.5 rad, has no Bogdanov–Takens and no cusp point: its state matrix keeps one
+    zero eigenvalue only (the next is 1e3 times larger at every point), and its curvature κ
+    never changes sign. Before the null vectors were kept continuous along the curve, both
+    were reported at (113.914 rad/s, 0.242 rad), where the bordered solve for ψ passes a
+    pole and flips ψ's sign (and with it both test functions)."""
+    from ballbalancer import compile_model
+
+    case = reference_case()
+    found = continuation(case, SPEED, 110, 120).bifurcations
+    start = next(b for b in found if b.type == "fold")
+    assert start.parameter == pytest.approx(117.5532, rel=1e-6)
+    curve = bifurcation_curve(case, (SPEED, "balancer.tilt"), start, to=0.5, points=400)
+    assert curve.second[-1] == pytest.approx(0.5, rel=1e-12)
+    assert curve.special == ()
+    assert np.all(curve.curvature > 0)
+    model = compile_model(case.layout)
+    for k in range(0, len(curve.first), 25):
+        at = case.with_overrides({SPEED: curve.first[k], "balancer.tilt": curve.second[k]})
+        values = np.sort(
+            np.abs(
+                np.linalg.eigvals(
+                    model.equilibrium_state_matrix(curve.states[k], at.parameter_vector())
+                )
+            )
+        )
+        assert values[0] < 1e-3 * values[1], (k, values[:3])

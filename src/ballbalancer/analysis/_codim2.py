@@ -226,18 +226,29 @@ class _Defining:
         state = self.model.equilibrium_state_matrix(q, p)
         return first_lyapunov_coefficient(lambda z: self.model.rhs(z, p), y, state, scale)[0]
 
-    def fold_tests(self, x: np.ndarray) -> tuple[float, float, float]:
-        """On a fold curve: (ψᵀ G w, ψᵀ E_qq(w, w), κ): the Bogdanov–Takens and cusp test
-        functions, and the curvature κ = d²μ₁/dσ² = −ψᵀE_qq(n, n)/ψᵀE_μ₁ of the
-        one-parameter branch at the fold, σ the coordinate along the unit null vector n of
-        E_q in the scaled state q/s (Kuznetsov §3.3: the fold's normal form)."""
+    def fold_tests(
+        self,
+        x: np.ndarray,
+        reference: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[float, float, float, tuple[np.ndarray, np.ndarray]]:
+        """On a fold curve: (ψᵀ G n, ψᵀ E_qq(n, n), κ, (ψ, n)), ψ and n the unit left and
+        right null vectors of E_q (n in the scaled state q/s), each turned to the side of
+        its ``reference`` (the last curve point's), so that they are continuous along the
+        curve — a bordered solve can flip a vector's sign through a pole, and the tests'
+        signs must not follow it: the Bogdanov–Takens and cusp test functions, and the
+        curvature κ = d²μ₁/dσ² = −ψᵀE_qq(n, n)/ψᵀE_μ₁ of the one-parameter branch at the
+        fold, σ the coordinate along n (Kuznetsov §3.3: the fold's normal form)."""
         q, p, w = self.unpack(x)
         scaled = self.model.jacobian(q, p) * self.q_scale[None, :] * self.row_scale[:, None]
         bordered = np.block([[scaled.T, self.critical[:, None]], [self.left[None, :], 0.0]])
         rhs = np.zeros(self.size + 1)
         rhs[-1] = 1.0
-        psi = np.linalg.solve(bordered, rhs)[:-1] * self.row_scale  # continuous along it
-        right = w * self.q_scale
+        psi = np.linalg.solve(bordered, rhs)[:-1] * self.row_scale
+        psi, n = psi / np.linalg.norm(psi), w / np.linalg.norm(w)
+        if reference is not None:
+            psi = psi if psi @ reference[0] >= 0 else -psi
+            n = n if n @ reference[1] >= 0 else -n
+        right = n * self.q_scale
         rates = np.empty((self.size, self.size))
         self.model.kernel("rate_matrix")(q, p, rates)
         h = 1e-4
@@ -251,8 +262,8 @@ class _Defining:
         up[self.index[0]] += step
         down[self.index[0]] -= step
         along = (self.model.residual(q, up) - self.model.residual(q, down)) / (2 * step)
-        curvature = -float(psi @ second) / float(psi @ along) / float(w @ w)
-        return float(psi @ rates @ right), float(psi @ second), curvature
+        curvature = -float(psi @ second) / float(psi @ along)
+        return float(psi @ rates @ right), float(psi @ second), curvature, (psi, n)
 
 
 def bifurcation_curve(
@@ -316,7 +327,9 @@ def bifurcation_curve(
             message = "; the frequency fell to zero there: a Bogdanov–Takens point (approximate)"
             break
     lyapunov = [system.lyapunov(x) for x in xs]
-    folds = [system.fold_tests(x) for x in xs] if kind == "fold" else []
+    folds: list[tuple[float, float, float, tuple[np.ndarray, np.ndarray]]] = []
+    for x in xs if kind == "fold" else []:
+        folds.append(system.fold_tests(x, folds[-1][3] if folds else None))
     curvature = [f[2] for f in folds] if folds else [math.nan] * len(xs)
     special = _special(system, xs, lyapunov, folds)
     return _curve(system, xs, lyapunov, curvature, special, status, message)
@@ -343,22 +356,31 @@ def _special(
     system: _Defining,
     xs: list[np.ndarray],
     lyapunov: list[float],
-    folds: list[tuple[float, float, float]],
+    folds: list[tuple[float, float, float, tuple[np.ndarray, np.ndarray]]],
 ) -> list[tuple[str, np.ndarray]]:
     """The codimension-two points between consecutive points of the curve (``lyapunov``
-    and ``folds``: the test functions at its points)."""
+    and ``folds``: the test functions at its points; a fold test between two points is
+    taken with the null vectors turned to the side of the first's)."""
     tests: list[tuple[str, Any, list[float]]] = []
     if system.kind == "hopf":
-        tests.append(("generalized_hopf", system.lyapunov, lyapunov))
+        tests.append(("generalized_hopf", lambda x, k: system.lyapunov(x), lyapunov))
     else:
-        tests.append(("bogdanov_takens", lambda x: system.fold_tests(x)[0], [f[0] for f in folds]))
-        tests.append(("cusp", lambda x: system.fold_tests(x)[1], [f[1] for f in folds]))
+        tests.append(
+            (
+                "bogdanov_takens",
+                lambda x, k: system.fold_tests(x, folds[k][3])[0],
+                [f[0] for f in folds],
+            )
+        )
+        tests.append(
+            ("cusp", lambda x, k: system.fold_tests(x, folds[k][3])[1], [f[1] for f in folds])
+        )
     found: list[tuple[str, np.ndarray]] = []
     for name, test, values in tests:
         for k in range(len(xs) - 1):
             if not np.sign(values[k]) * np.sign(values[k + 1]) < 0:
                 continue
-            point = _locate(system, xs[k], xs[k + 1], test)
+            point = _locate(system, xs[k], xs[k + 1], lambda x, k=k, t=test: t(x, k))
             known = [x for n, x in found if n == name]
             if point is not None and all(np.abs(point - x).max() > 1e-6 for x in known):
                 found.append((name, point))
