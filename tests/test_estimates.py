@@ -74,3 +74,23 @@ def test_long_work_is_announced_with_its_estimate(tmp_path, monkeypatch, command
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     assert "estimated" in result.output
+
+
+def test_a_design_run_estimated_over_an_hour_is_refused_before_it_starts() -> None:
+    """``design`` times the box's middle design first: with --maxiter 100000 (at most
+    10 · 1 · 100001 designs) it is refused with exit 2, naming the options and
+    --allow-long; the estimate is the evaluation's time × popsize · D · (maxiter + 1)."""
+    from ballbalancer.analysis import DesignVariable, design_cost
+
+    case = reference_case()
+    band = [150.0, 300.0]
+    variables = [DesignVariable("balancer.ball_mass", 5e-3, 200e-3)]
+    cost = design_cost(case, variables, band, maxiter=7, popsize=3)
+    assert cost.designs == 3 * 1 * 8
+    assert cost.seconds == pytest.approx(cost.each * cost.designs, rel=1e-12)
+    assert 0 < cost.each < 5.0
+    args = ["design", "examples/reference.toml", "--vary", "balancer.ball_mass=5 g:200 g"]
+    refused = runner.invoke(app, [*args, "--band", "150:300", "--maxiter", "100000"])
+    assert refused.exit_code == 2, refused.output
+    assert "--maxiter/--popsize: estimated" in refused.stderr
+    assert "--allow-long" in refused.stderr and "Traceback" not in refused.output

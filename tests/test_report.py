@@ -211,14 +211,19 @@ def test_report_options_pick_the_range_the_run_up_and_the_sections(tmp_path) -> 
             "equilibria,run-up",
             "--exaggerate",
             "20",
+            "--units",
+            "rpm",
         ],
     )
     assert done.exit_code == 0, done.output
     page = path.read_text()
     assert 'id="fig-transient"' in page and 'id="fig-balls"' in page
     assert 'id="fig-campbell"' not in page and 'id="fig-3d"' not in page
-    assert "Equations" not in page and "50 rad/s" in page  # the ramp asked for
+    assert "Equations" not in page and "477.465 rpm" in page  # the ramp asked for: 50 rad/s
+    assert "rad/s" not in page.split("Run-up transient")[1].split("</p>")[0]
     refused = CliRunner().invoke(app, [*args, "--sections", "equilibria,poetry"])
     assert refused.exit_code == 2 and "--sections" in refused.stderr
+    refused = CliRunner().invoke(app, [*args, "--units", "furlong"])
+    assert refused.exit_code == 2 and "--units 'furlong'" in refused.stderr
     refused = CliRunner().invoke(app, [*args, "--exaggerate-tilt", "0"])
     assert refused.exit_code == 2 and "--exaggerate-tilt 0.0: must be > 0" in refused.stderr

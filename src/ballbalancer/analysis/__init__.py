@@ -26,10 +26,12 @@ from ._contact_equilibria import contact_state_at as contact_state_at
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index
 from ._design import OBJECTIVES as OBJECTIVES
+from ._design import DesignCost as DesignCost
 from ._design import DesignPoint as DesignPoint
 from ._design import DesignResult as DesignResult
 from ._design import DesignVariable as DesignVariable
 from ._design import design as design
+from ._design import design_cost as design_cost
 from ._equilibria import canonical_states as canonical_states
 from ._equilibria import cluster_roots as cluster_roots
 from ._equilibria import find_equilibria as find_equilibria

@@ -44,7 +44,15 @@ from ..case import Case, CaseError
 from ._contact import has_contact
 from ._equilibria import find_equilibria, follow_equilibrium, station_whirl
 
-__all__ = ["OBJECTIVES", "DesignPoint", "DesignResult", "DesignVariable", "design"]
+__all__ = [
+    "OBJECTIVES",
+    "DesignCost",
+    "DesignPoint",
+    "DesignResult",
+    "DesignVariable",
+    "design",
+    "design_cost",
+]
 
 #: What a design minimises.
 OBJECTIVES = ("whirl", "tilt", "mass")
@@ -199,6 +207,46 @@ class _Evaluator:
         options = BasinOptions(samples=self.samples)
         least = min(basin_estimate(built.at_speed(float(s)), options).p_balanced for s in self.band)
         return (self.min_p - least) / self.min_p
+
+
+@dataclass(frozen=True)
+class DesignCost:
+    """What a :func:`design` run may cost: ``each`` s to evaluate the box's middle design
+    (timed after a first evaluation, which compiles), ``designs`` at most (popsize · D ·
+    (maxiter + 1): differential evolution stops sooner when its population converges), and
+    ``seconds`` = each · designs / workers, an upper bound."""
+
+    each: float
+    designs: int
+    seconds: float
+
+
+def design_cost(
+    case: Case,
+    variables: Sequence[DesignVariable],
+    band: Sequence[float] | np.ndarray,
+    *,
+    limit: float | None = None,
+    min_p_balanced: float | None = None,
+    basin_samples: int = 32,
+    maxiter: int = 40,
+    popsize: int = 10,
+    workers: int | None = None,
+) -> DesignCost:
+    """The cost of ``design(case, variables, band, …)`` with these settings (see
+    :class:`DesignCost`), from one design timed at the middle of the box."""
+    import time
+
+    bound = 0.05 * case.rotor.eccentricity if limit is None else float(limit)
+    middle = np.array([0.5 * (v.low + v.high) for v in variables])
+    speeds = np.asarray(band, dtype=float)
+    _Evaluator(case, variables, speeds, bound, min_p_balanced, basin_samples)(middle)
+    fresh = _Evaluator(case, variables, speeds, bound, min_p_balanced, basin_samples)
+    started = time.perf_counter()
+    fresh(middle)
+    each = time.perf_counter() - started
+    designs = popsize * len(variables) * (maxiter + 1)
+    return DesignCost(each, designs, each * designs / max(workers or 1, 1))
 
 
 def _stable_states(case: Case, previous: list[np.ndarray]) -> list[np.ndarray]:

@@ -229,6 +229,16 @@ def _station_whirl(q: np.ndarray, station: float) -> float:
     return math.hypot(x, y)
 
 
+def _newton_settings(scales: Scales, options: SearchOptions) -> NewtonSettings:
+    return NewtonSettings(
+        scales.residual,
+        scales.variable,
+        options.tolerance,
+        options.max_iterations,
+        options.max_step,
+    )
+
+
 def _zero_modes(e: Equilibrium) -> int:
     return int(np.sum(np.abs(e.stability.eigenvalues) <= e.stability.tolerance))
 
@@ -302,13 +312,7 @@ def find_equilibria(case: Case, *, options: SearchOptions | None = None) -> Equi
     scales = scales_of(case)
     starts = _lattice(layout.planes, options.starts_for(layout.planes))
     count = len(starts)
-    settings = NewtonSettings(
-        scales.residual,
-        scales.variable,
-        options.tolerance,
-        options.max_iterations,
-        options.max_step,
-    )
+    settings = _newton_settings(scales, options)
     results = model.newton_starts(starts, params, settings)
     states = results.states
     converged = results.status == NewtonStatus.CONVERGED
@@ -408,13 +412,7 @@ def follow_equilibrium(
         raise ValueError("follow_equilibrium: not for balls in contact or time-periodic cases")
     options = options or SearchOptions()
     scales = scales_of(case)
-    settings = NewtonSettings(
-        scales.residual,
-        scales.variable,
-        options.tolerance,
-        options.max_iterations,
-        options.max_step,
-    )
+    settings = _newton_settings(scales, options)
     model, params = compile_model(case.layout), case.parameter_vector()
     result = model.newton_starts(np.asarray(start, dtype=float)[None, :], params, settings)
     q = result.states[0]

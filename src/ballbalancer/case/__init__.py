@@ -42,6 +42,8 @@ from ._sections import parameter as parameter
 from ._tables import read_toml as read_toml
 from ._units import DIMENSIONS as DIMENSIONS
 from ._units import MAGNITUDES as MAGNITUDES
+from ._units import SPEED_UNITS as SPEED_UNITS
+from ._units import format_speed as format_speed
 from ._units import magnitude_problem as magnitude_problem
 from ._units import to_si as to_si
 from ._units import ureg as ureg
@@ -49,6 +51,7 @@ from ._units import ureg as ureg
 __all__ = [
     "DEFAULT_RESTITUTION",
     "MAGNITUDES",
+    "SPEED_UNITS",
     "MAX_BALLS",
     "DIMENSIONS",
     "FRAMES",
@@ -77,6 +80,7 @@ __all__ = [
     "as_layout",
     "check_frame",
     "flatten",
+    "format_speed",
     "load_case",
     "magnitude_problem",
     "parameter",

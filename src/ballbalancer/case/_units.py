@@ -13,7 +13,16 @@ import pint
 from .._cache import writable_cache_dir
 from ._errors import CaseError
 
-__all__ = ["DIMENSIONS", "MAGNITUDES", "Dimension", "magnitude_problem", "to_si", "ureg"]
+__all__ = [
+    "DIMENSIONS",
+    "MAGNITUDES",
+    "SPEED_UNITS",
+    "Dimension",
+    "format_speed",
+    "magnitude_problem",
+    "to_si",
+    "ureg",
+]
 
 
 def _registry() -> pint.UnitRegistry:
@@ -27,6 +36,17 @@ def _registry() -> pint.UnitRegistry:
 
 
 ureg = _registry()
+
+#: The units a speed can be shown in, and the factor from rad/s.
+SPEED_UNITS: dict[str, float] = {"rad/s": 1.0, "rpm": 60.0 / (2.0 * math.pi), "Hz": 0.5 / math.pi}
+
+
+def format_speed(value: float, units: str = "rad/s", digits: int = 10) -> str:
+    """A speed (rad/s) shown in ``units`` (one of :data:`SPEED_UNITS`), with the unit:
+    ``"2866.4 rpm"``."""
+    return f"{value * SPEED_UNITS[units]:.{digits}g} {units}"
+
+
 # pint knows "turn"/"revolution"/"cycle" but not the common abbreviation "rev" ("rev/s").
 ureg.define("@alias turn = rev")
 

@@ -19,7 +19,15 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from ..case import FRAME_EXPLANATION, Case, CaseError, flatten, parameter
+from ..case import (
+    FRAME_EXPLANATION,
+    SPEED_UNITS,
+    Case,
+    CaseError,
+    flatten,
+    format_speed,
+    parameter,
+)
 
 __all__ = [
     "EXIT_INTERRUPTED",
@@ -63,8 +71,6 @@ SetOption = Annotated[
 ]
 
 
-#: The units a speed can be shown in, and the factor from rad/s.
-SPEED_UNITS: dict[str, float] = {"rad/s": 1.0, "rpm": 60.0 / (2.0 * math.pi), "Hz": 0.5 / math.pi}
 SpeedUnitsOption = Annotated[
     str | None,
     typer.Option(
@@ -94,7 +100,7 @@ def speed_units(choice: str | None, case_path: Path | str) -> str:
 
 def show_speed(value: float, units: str, digits: int = 10) -> str:
     """A speed (rad/s) in ``units``, with the unit: ``"2866.4 rpm"``."""
-    return f"{value * SPEED_UNITS[units]:.{digits}g} {units}"
+    return format_speed(value, units, digits)
 
 
 def fail(message: str) -> NoReturn:

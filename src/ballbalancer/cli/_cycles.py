@@ -12,14 +12,17 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..case import Case, CaseError
+from ..case import SPEED_UNITS, Case, CaseError, parameter
 from ._common import (
     CaseArgument,
     SetOption,
+    SpeedUnitsOption,
     check_output_file,
     fail,
     first_use,
     load_case_or_exit,
+    show_speed,
+    speed_units,
     step_bar,
     wide_console,
 )
@@ -73,6 +76,7 @@ def cycles(
             "bifurcation diagram with the cycle branches.",
         ),
     ] = None,
+    units: SpeedUnitsOption = None,
 ) -> None:
     """List every periodic orbit (limit cycle) at the case's own parameters, stable and
     unstable: period, Floquet multipliers and stability, whirl, each ball's drift rate,
@@ -84,6 +88,7 @@ def cycles(
     from ..transient import cycles_at
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     check_output_file(plot, "--plot")
     ranged = param is not None or start is not None or stop is not None
     if points is None:
@@ -93,7 +98,7 @@ def cycles(
     if ranged:
         if param is None or start is None or stop is None:
             fail("--param, --from and --to go together (the range whose Hopf points to follow)")
-        _hopf_branches(loaded, param, start, stop, points, as_json, plot)
+        _hopf_branches(loaded, param, start, stop, points, as_json, plot, shown)
         return
     if not 1 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 1 to 10000")
@@ -124,9 +129,9 @@ def cycles(
         multipliers = [np.asarray(c.multipliers) for c in found.cycles]
         plot_floquet(multipliers, labels=labels).savefig(plot)
     if as_json:
-        typer.echo(json.dumps(found.to_dict(), indent=1))
+        typer.echo(json.dumps({**found.to_dict(), "display_units": shown}, indent=1))
         return
-    table = Table(title=f"Periodic orbits at {loaded.operation.speed:.8g} rad/s")
+    table = Table(title=f"Periodic orbits at {show_speed(loaded.operation.speed, shown, 8)}")
     for name in (
         "period [s]",
         "stability",
@@ -182,9 +187,11 @@ def _hopf_branches(
     points: int,
     as_json: bool,
     plot: Path | None,
+    shown: str,
 ) -> None:
     """``cycles --param``: the equilibria's continuation over the range, then the cycle
-    branch of each Hopf point (:func:`~ballbalancer.transient.hopf_cycle_branch`)."""
+    branch of each Hopf point (:func:`~ballbalancer.transient.hopf_cycle_branch`); a speed
+    parameter is shown in ``shown`` units."""
     from ..analysis import continuation
     from ..transient import hopf_cycle_branch
 
@@ -202,12 +209,18 @@ def _hopf_branches(
 
         plot_cycle_branches(found, branches).savefig(plot)
     ok = all(b.status.success for b in branches)
-    message = f"{len(hopfs)} Hopf points in {param} = {low:.6g} … {high:.6g}"
+    speedy = parameter(param).dimension == "angular_speed"
+
+    def value(v: float, digits: int) -> str:
+        return show_speed(v, shown, digits) if speedy else f"{v:.{digits}g}"
+
+    message = f"{len(hopfs)} Hopf points in {param} = {value(low, 6)} … {value(high, 6)}"
     if as_json:
         data = {
             "hopf_branches": [b.to_dict() for b in branches],
             "status": "successful" if ok else "partial",
             "message": message,
+            "display_units": shown if speedy else None,
         }
         typer.echo(json.dumps(data, indent=1))
         return
@@ -216,25 +229,27 @@ def _hopf_branches(
         hopf = branch.hopf
         assert hopf is not None
         table = Table(
-            title=f"Cycles from the Hopf point at {param} = {hopf.parameter:.8g} "
+            title=f"Cycles from the Hopf point at {param} = {value(hopf.parameter, 8)} "
             f"({hopf.criticality}, ω_H = {hopf.frequency:.6g} rad/s)"
         )
-        for name in (param, "period [s]", "max whirl [µm]", "stability", "largest |μ|"):
+        column = f"{param} [{shown}]" if speedy else param
+        factor = SPEED_UNITS[shown] if speedy else 1.0
+        for name in (column, "period [s]", "max whirl [µm]", "stability", "largest |μ|"):
             table.add_column(escape(name))
         for k in range(len(branch)):
             multipliers = branch.multipliers[k]
             others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
             table.add_row(
-                f"{branch.values[k]:.10g}",
+                f"{branch.values[k] * factor:.10g}",
                 f"{branch.periods[k]:.8g}",
                 f"{branch.max_whirl[k] * 1e6:.4g}",
                 branch.stability[k],
                 f"{np.abs(others).max(initial=0.0):.6g}",
             )
         console.print(table)
-        for value in branch.folds:
-            console.print(f"        fold of cycles at {param} = {value:.8g}")
-        for value, kind in branch.crossings:
-            console.print(f"{kind:>20} at {param} = {value:.8g}")
+        for fold in branch.folds:
+            console.print(f"        fold of cycles at {param} = {value(fold, 8)}")
+        for where, kind in branch.crossings:
+            console.print(f"{kind:>20} at {param} = {value(where, 8)}")
         console.print(f"  {branch.message}", highlight=False)
     console.print(f"status: {'successful' if ok else 'partial'} — {message}", highlight=False)

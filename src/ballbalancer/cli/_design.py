@@ -10,20 +10,26 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from ..case import CaseError, parameter
+from ..case import Case, CaseError, parameter
 from ._common import (
     CaseArgument,
     SetOption,
+    SpeedUnitsOption,
     check_output_file,
     fail,
     first_use,
     load_case_or_exit,
+    show_speed,
+    speed_units,
     step_bar,
     wide_console,
 )
+from ._estimate import announce, check_fits
 from ._values import parse_bounds, parse_positive
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from ..analysis import DesignVariable
 
 __all__ = ["design_command"]
@@ -84,7 +90,12 @@ def design_command(
     workers: Annotated[
         int, typer.Option("--workers", help="Threads per generation (1: immediate updating).")
     ] = 1,
+    allow_long: Annotated[
+        bool,
+        typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
+    ] = False,
     overrides: SetOption = None,
+    units: SpeedUnitsOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
     plot: Annotated[
         Path | None,
@@ -93,10 +104,14 @@ def design_command(
 ) -> None:
     """The balancer design that keeps a stable balanced state over the speed band with
     the least worst whirl (or tilt, or ball mass), by differential evolution over the
-    parameters varied; with the Pareto front of ball mass against worst whirl."""
+    parameters varied; with the Pareto front of ball mass against worst whirl.
+
+    One design, the middle of the box, is first timed: a run estimated over 10 s is
+    announced, and one over an hour is refused unless --allow-long is given."""
     from ..analysis import OBJECTIVES, design
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     check_output_file(plot, "--plot")
     variables = [_variable(text) for text in vary]
     if objective not in OBJECTIVES:
@@ -120,6 +135,19 @@ def design_command(
         bound = None if limit is None else parse_positive(limit, "length", "--balanced-below")
     except (CaseError, ValueError) as exc:
         fail(str(exc).replace("--from", "--band").replace("--to", "--band"))
+    with first_use(loaded, "equilibria"):
+        _check_cost(
+            loaded,
+            variables,
+            speeds,
+            bound,
+            min_p_balanced,
+            samples,
+            maxiter,
+            popsize,
+            workers,
+            allow_long,
+        )
     with step_bar("design") as bar:
         task = bar.add_task("starting", total=None)
         try:
@@ -145,15 +173,54 @@ def design_command(
 
         plot_pareto(found).savefig(plot)
     if as_json:
-        typer.echo(json.dumps(found.to_dict(), indent=1))
+        typer.echo(json.dumps({**found.to_dict(), "display_units": shown}, indent=1))
     else:
-        _print(found)
+        _print(found, shown)
     if found.best is None:
         raise typer.Exit(code=1)
 
 
-def _print(found) -> None:
+def _check_cost(
+    loaded: Case,
+    variables: list[DesignVariable],
+    speeds: np.ndarray,
+    bound: float | None,
+    min_p_balanced: float | None,
+    samples: int,
+    maxiter: int,
+    popsize: int,
+    workers: int,
+    allow_long: bool,
+) -> None:
+    """Time the box's middle design and announce or refuse (:func:`check_fits`) the run."""
+    from ..analysis import design_cost
+
+    try:
+        cost = design_cost(
+            loaded,
+            variables,
+            speeds,
+            limit=bound,
+            min_p_balanced=min_p_balanced,
+            basin_samples=samples,
+            maxiter=maxiter,
+            popsize=popsize,
+            workers=workers,
+        )
+    except (CaseError, ValueError):
+        return  # the run itself reports it
+    check_fits("--maxiter/--popsize", cost.seconds, allow_long)
+    announce(
+        f"design: at most {cost.designs} designs ({cost.each * 1e3:.0f} ms each)",
+        cost.seconds,
+        "; an upper bound: differential evolution stops sooner when its population converges",
+    )
+
+
+def _print(found, shown: str) -> None:
     console = wide_console()
+    band = f"{show_speed(found.band[0], shown, 6)} to {show_speed(found.band[-1], shown, 6)}"
+    console.print(f"speed band: {band}, {len(found.band)} speeds", highlight=False)
     table = Table(title=f"Best design ({found.objective_name})")
     table.add_column("parameter")
     table.add_column("value (SI)", justify="right")

@@ -18,6 +18,7 @@ from ..case import Case, CaseError
 from ._common import (
     CaseArgument,
     SetOption,
+    SpeedUnitsOption,
     check_output_file,
     check_output_folder,
     derived_table,
@@ -25,6 +26,7 @@ from ._common import (
     first_use,
     load_case_or_exit,
     parameter_table,
+    speed_units,
     step_bar,
     wide_console,
 )
@@ -89,6 +91,7 @@ def report(
     exaggerate_tilt: Annotated[
         float, typer.Option("--exaggerate-tilt", help="The 3D view's factor on the tilt.")
     ] = 1.0,
+    units: SpeedUnitsOption = None,
     overrides: SetOption = None,
 ) -> None:
     """Write one self-contained HTML report (works offline): case, equations, errata,
@@ -97,6 +100,7 @@ def report(
     from ..report import REPORT_SECTIONS, ReportOptions
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     check_output_file(output, "--output")
     if (start is None) != (stop is None):
         fail("--from and --to go together (the speed range of the curves)")
@@ -109,7 +113,9 @@ def report(
             if sections is None
             else tuple(name.strip() for name in sections.split(",") if name.strip())
         )
-        options = ReportOptions(speeds, profile, duration, chosen, exaggerate, exaggerate_tilt)
+        options = ReportOptions(
+            speeds, profile, duration, chosen, exaggerate, exaggerate_tilt, shown
+        )
     except (CaseError, ValueError) as exc:
         message = (
             str(exc)

@@ -18,12 +18,15 @@ from ..case import CaseError
 from ._common import (
     CaseArgument,
     SetOption,
+    SpeedUnitsOption,
     check_output_file,
     fail,
     first_use,
     load_case_or_exit,
     model_words,
     per_plane,
+    show_speed,
+    speed_units,
     wide_console,
 )
 from ._estimate import announce, check_fits
@@ -35,9 +38,10 @@ if TYPE_CHECKING:
 __all__ = ["simulate", "trajectory_table"]
 
 
-def trajectory_table(run: Trajectory) -> Table:
+def trajectory_table(run: Trajectory, units: str = "rad/s") -> Table:
+    """The run's end, its speeds in ``units``."""
     case = run.case
-    table = Table(title=f"Transient ({model_words(case)}, {run.describe_drive()})")
+    table = Table(title=f"Transient ({model_words(case)}, {run.describe_drive(units)})")
     table.add_column("quantity")
     table.add_column("value", justify="right")
     final = run.final_state
@@ -45,6 +49,7 @@ def trajectory_table(run: Trajectory) -> Table:
     rows = [
         ("status", f"{run.status.name}: {run.message}"),
         ("t_end reached [s]", f"{run.t_final:.6g}"),
+        ("final speed", show_speed(float(run.omega[-1]), units, 6)),
         ("settle time [s]", "—" if math.isnan(run.settle_time) else f"{run.settle_time:.6g}"),
         ("final whirl radius [µm]", f"{math.hypot(final[0], final[1]) * 1e6:.4g}"),
         ("final z_c [m]", f"{final[2]:.3e}"),
@@ -112,6 +117,7 @@ def simulate(
         bool,
         typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
     ] = False,
+    units: SpeedUnitsOption = None,
 ) -> None:
     """Integrate the full nonlinear equations of motion (transient or run-up).  A run
     longer than 1 s of simulated time is first timed on a short probe: an estimate over
@@ -121,6 +127,7 @@ def simulate(
     from ..transient import simulate as run_simulation
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     check_output_file(out, "--out")
     try:
         values = parse_initial(initial or [])
@@ -162,9 +169,9 @@ def simulate(
         except OSError as exc:
             fail(f"--out {out}: writing failed ({exc.strerror or exc})")
     if as_json:
-        typer.echo(json.dumps(run.to_dict(), indent=1))
+        typer.echo(json.dumps({**run.to_dict(), "display_units": shown}, indent=1))
     else:
-        wide_console().print(trajectory_table(run))
+        wide_console().print(trajectory_table(run, shown))
         if out is not None:
             Console().print(f"wrote {out}")
     if not run.status.success:

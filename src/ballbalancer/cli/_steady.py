@@ -15,11 +15,14 @@ from ..case import CaseError
 from ._common import (
     CaseArgument,
     SetOption,
+    SpeedUnitsOption,
     check_output_file,
     fail,
     first_use,
     load_case_or_exit,
     model_words,
+    show_speed,
+    speed_units,
     step_bar,
     wide_console,
 )
@@ -47,6 +50,7 @@ def steady(
         Path | None,
         typer.Option("--plot", help="Write the Floquet multipliers' figure (PNG, SVG)."),
     ] = None,
+    units: SpeedUnitsOption = None,
 ) -> None:
     """The periodic steady states of a time-periodic case (anisotropic bearings, transverse
     gravity) — the role of `equilibria` for them: shooting on the forcing period 2π/ω from
@@ -55,6 +59,7 @@ def steady(
     from ..transient import continue_steady, steady_states
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     check_output_file(plot, "--plot")
     if not 0 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 0 to 10000")
@@ -101,9 +106,11 @@ def steady(
                     "status": branch.status.name,
                     "message": branch.message,
                 }
+        data["display_units"] = shown
         typer.echo(json.dumps(data, indent=1))
         return
-    table = Table(title=f"Periodic steady states ({model_words(loaded)})")
+    speed = show_speed(loaded.operation.speed, shown, 8)
+    table = Table(title=f"Periodic steady states at {speed} ({model_words(loaded)})")
     for name in ("#", "stability", "largest |μ|", "max whirl [µm]", "mean whirl [µm]", "from"):
         table.add_column(escape(name))
     for k, state in enumerate(found.states, start=1):
@@ -119,5 +126,13 @@ def steady(
     console.print(table)
     for k, branch in enumerate(branches, start=1):
         stable = sum(label == "stable" for label in branch.stability)
-        console.print(f"#{k} in speed: {branch.message}; stable at {stable} of them")
+        if not len(branch.speeds):
+            console.print(f"#{k} in speed: {branch.message}", highlight=False)
+            continue
+        ends = (show_speed(float(v), shown, 6) for v in (branch.speeds[0], branch.speeds[-1]))
+        span = " to ".join(ends)
+        console.print(
+            f"#{k} in speed, {span}: {len(branch.speeds)} steady states, stable at {stable} "
+            f"of them ({branch.status.name})"
+        )
     console.print(f"status: {found.status.name} — {found.message}", highlight=False)

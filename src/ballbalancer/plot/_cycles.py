@@ -38,25 +38,31 @@ _LABEL_COLOURS = {"stable": STABLE_COLOUR, "unstable": UNSTABLE_COLOUR, "margina
 
 
 def plot_cycle_branches(
-    branches: BranchSet | None, cycles: Sequence[CycleBranch], ax: Axes | None = None
+    branches: BranchSet | None,
+    cycles: Sequence[CycleBranch],
+    ax: Axes | None = None,
+    scale: float = 1.0,
+    unit: str | None = None,
 ) -> Figure:
     """The bifurcation diagram (the equilibria's branches, :func:`plot_bifurcation`) with
     each cycle branch's largest whirl over its period: stable cycles solid green, unstable
-    dotted; folds of cycles ▲, multiplier crossings ✕."""
+    dotted; folds of cycles ▲, multiplier crossings ✕.  The parameter is divided by
+    ``scale`` and labelled in ``unit``."""
     fig, ax = new_axes(ax)
     if branches is not None:
-        plot_bifurcation(branches, ax)
+        plot_bifurcation(branches, ax, scale=scale, unit=unit)
     for branch in cycles:
+        branch_values = branch.values / scale
         stable = np.array([s == "stable" for s in branch.stability])
         whirl = branch.max_whirl * 1e6
         for mask, style in ((stable, "-"), (~stable, ":")):
-            ax.plot(branch.values, np.where(mask, whirl, np.nan), ls=style, color=_CYCLE, lw=1.8)
+            ax.plot(branch_values, np.where(mask, whirl, np.nan), ls=style, color=_CYCLE, lw=1.8)
         for value in branch.folds:
             k = int(np.argmin(np.abs(branch.values - value)))
-            ax.plot(value, whirl[k], marker="^", color=_CYCLE, ls="none")
+            ax.plot(value / scale, whirl[k], marker="^", color=_CYCLE, ls="none")
         for value, _kind in branch.crossings:
             k = int(np.argmin(np.abs(branch.values - value)))
-            ax.plot(value, whirl[k], marker="x", color="k", ls="none")
+            ax.plot(value / scale, whirl[k], marker="x", color="k", ls="none")
     ax.plot([], [], "-", color=_CYCLE, label="cycles, largest whirl (stable)")
     ax.plot([], [], ":", color=_CYCLE, label="cycles (unstable)")
     ax.set_yscale("log")

@@ -99,18 +99,24 @@ def plot_response(
 
 
 def plot_bifurcation(
-    branches: BranchSet, ax: Axes | None = None, quantity: str = "whirl"
+    branches: BranchSet,
+    ax: Axes | None = None,
+    quantity: str = "whirl",
+    scale: float = 1.0,
+    unit: str | None = None,
 ) -> Figure:
     """Bifurcation diagram: whirl radius (or ``quantity="tilt"``) along every branch, stable
-    solid, unstable dashed; folds ▲, Hopf points ●, branch points ◆."""
+    solid, unstable dashed; folds ▲, Hopf points ●, branch points ◆.  The parameter is
+    divided by ``scale`` and labelled in ``unit`` (default: the registry's, SI)."""
     fig, ax = new_axes(ax)
+    along = 1.0 / scale
     scale, label = (1e6, "whirl radius [µm]") if quantity == "whirl" else (1e3, "tilt [mrad]")
     for branch in branches.branches:
         values = (branch.whirl_radius if quantity == "whirl" else branch.tilt) * scale
         stable = np.array([s == "stable" for s in branch.stability])
         for mask, style, colour in ((stable, "-", STABLE_COLOUR), (~stable, "--", UNSTABLE_COLOUR)):
             shown = np.where(mask, values, np.nan)
-            ax.plot(branch.parameter, shown, ls=style, color=colour, lw=1.6)
+            ax.plot(branch.parameter * along, shown, ls=style, color=colour, lw=1.6)
     markers = {"fold": ("^", "k"), "hopf": ("o", "#9467bd"), "branch_point": ("D", "#8c564b")}
     for kind, (marker, colour) in markers.items():
         points = [b for b in branches.bifurcations if b.type == kind]
@@ -122,7 +128,7 @@ def plot_bifurcation(
                 else np.arccos(np.cos(q[:, 3]) * np.cos(q[:, 4]))
             ) * scale
             ax.plot(
-                [p.parameter for p in points],
+                [p.parameter * along for p in points],
                 y,
                 ls="none",
                 marker=marker,
@@ -132,8 +138,7 @@ def plot_bifurcation(
     ax.plot([], [], "-", color=STABLE_COLOUR, label="stable")
     ax.plot([], [], "--", color=UNSTABLE_COLOUR, label="unstable")
     ax.set_yscale("log")
-    unit = "rad/s" if branches.parameter == "operation.speed" else "SI"
-    ax.set_xlabel(f"{branches.parameter} [{unit}]")
+    ax.set_xlabel(axis_label(branches.parameter, scale, unit))
     ax.set_ylabel(label)
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)

@@ -12,7 +12,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from ..analysis import BranchSet
-from ..case import Case
+from ..case import SPEED_UNITS, Case, format_speed
 from ..plot import plot_cycle, plot_cycle_branches, plot_floquet, plot_p_balanced, plot_poincare
 from ..transient import (
     BasinOptions,
@@ -33,7 +33,9 @@ _SPEEDS = 12
 _SAMPLES = 16
 
 
-def cycles_section(case: Case, branches: BranchSet, svg: Callable[[Figure], str]) -> str:
+def cycles_section(
+    case: Case, branches: BranchSet, svg: Callable[[Figure], str], units: str = "rad/s"
+) -> str:
     """The cycle branch of every Hopf point of ``branches`` on the bifurcation diagram,
     and the Floquet multipliers of each branch's last cycle."""
     hopfs = [b for b in branches.bifurcations if b.type == "hopf"]
@@ -44,18 +46,23 @@ def cycles_section(case: Case, branches: BranchSet, svg: Callable[[Figure], str]
         for h in hopfs
     ]
     items = "".join(
-        f"<li>From the {h.criticality} Hopf point at ω = {h.parameter:.8g} rad/s "
+        f"<li>From the {h.criticality} Hopf point at ω = {format_speed(h.parameter, units, 8)} "
         f"(ω_H = {h.frequency:.6g} rad/s, l₁ = {h.lyapunov:.3g}): "
         f"{html.escape(c.message)}; {sum(s == 'stable' for s in c.stability)} of "
         f"{len(c)} cycles stable</li>"
         for h, c in zip(hopfs, cycles, strict=True)
     )
     last = [c.multipliers[-1] for c in cycles if len(c)]
-    labels = [f"ω = {c.values[-1]:.6g} rad/s, T = {c.periods[-1]:.4g} s" for c in cycles if len(c)]
+    labels = [
+        f"ω = {format_speed(c.values[-1], units, 6)}, T = {c.periods[-1]:.4g} s"
+        for c in cycles
+        if len(c)
+    ]
     floquet = svg(plot_floquet(last, labels=labels)) if last else ""
+    diagram = plot_cycle_branches(branches, cycles, scale=1 / SPEED_UNITS[units], unit=units)
     return (
         f"<ul>{items}</ul>"
-        f'<div class="figure" id="fig-cycles">{svg(plot_cycle_branches(branches, cycles))}</div>'
+        f'<div class="figure" id="fig-cycles">{svg(diagram)}</div>'
         f'<div class="figure" id="fig-floquet">{floquet}</div>'
     )
 
@@ -83,7 +90,7 @@ def outcome_section(run: Trajectory, svg: Callable[[Figure], str]) -> str:
     )
 
 
-def basins_section(case: Case, svg: Callable[[Figure], str]) -> str:
+def basins_section(case: Case, svg: Callable[[Figure], str], units: str = "rad/s") -> str:
     """P(balanced) against speed, 0.5 … 3 ω_c: :data:`_SAMPLES` runs from random ball
     positions at each of :data:`_SPEEDS` speeds (the same draws at every speed)."""
     speeds = np.linspace(0.5, 3.0, _SPEEDS) * case.critical_speed
@@ -103,5 +110,6 @@ def basins_section(case: Case, svg: Callable[[Figure], str]) -> str:
     return (
         f"<p>{_SAMPLES} runs from random ball positions at each speed, each until it rests "
         "or repeats; Wilson's 95 % interval.</p>"
-        f'<div class="figure" id="fig-basins">{svg(plot_p_balanced(data))}</div>'
+        f'<div class="figure" id="fig-basins">'
+        f"{svg(plot_p_balanced(data, scale=1 / SPEED_UNITS[units], unit=units))}</div>"
     )

@@ -35,7 +35,7 @@ from ..analysis import (
     find_equilibria,
     response_curve,
 )
-from ..case import Case, Layout, flatten, parameter
+from ..case import SPEED_UNITS, Case, Layout, flatten, format_speed, parameter
 from ..model import appendix_13, symbols_for
 from ..plot import (
     plot_ball_positions,
@@ -200,21 +200,22 @@ def equilibria_table(found: EquilibriumSet) -> str:
     )
 
 
-def _critical_words(diagrams: list[CampbellDiagram]) -> str:
+def _critical_words(diagrams: list[CampbellDiagram], units: str) -> str:
     words = []
     for d in diagrams:
         state = "rotor alone" if d.state == "rotor" else "balanced state"
         found = ", ".join(
-            f"{kind} {sense} {speed:.5g} rad/s" for speed, kind, sense in d.critical_speeds
+            f"{kind} {sense} {format_speed(speed, units, 5)}"
+            for speed, kind, sense in d.critical_speeds
         )
         words.append(f"{state}: {found or 'none in this range'}")
     return "; ".join(words)
 
 
-def _campbell_figure(diagrams: list[CampbellDiagram]) -> Figure:
+def _campbell_figure(diagrams: list[CampbellDiagram], units: str) -> Figure:
     figure = Figure(figsize=(12.8, 4.2), layout="constrained")
     for k, diagram in enumerate(diagrams):
-        diagram.plot(figure.add_subplot(1, len(diagrams), k + 1))
+        diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[units], units)
     return figure
 
 
@@ -241,7 +242,8 @@ class ReportOptions:
     Campbell diagram, rad/s (default 0.3–5 ω_c); ``run_up``: the speed profile of the run-up
     (default 0.3 ω_c to the case's speed over 10 s, then constant; a motor drives its own),
     over ``duration`` s; ``sections``: some of :data:`REPORT_SECTIONS`; ``exaggerate`` and
-    ``tilt_exaggerate``: the 3D view's factors on the whirl and on the tilt."""
+    ``tilt_exaggerate``: the 3D view's factors on the whirl and on the tilt; ``units``: the
+    unit of the speeds shown (one of :data:`~ballbalancer.case.SPEED_UNITS`)."""
 
     speeds: tuple[float, float] | None = None
     run_up: SpeedProfile | None = None
@@ -249,8 +251,13 @@ class ReportOptions:
     sections: tuple[str, ...] = REPORT_SECTIONS
     exaggerate: float = 1.0
     tilt_exaggerate: float = 1.0
+    units: str = "rad/s"
 
     def __post_init__(self) -> None:
+        if self.units not in SPEED_UNITS:
+            raise ValueError(
+                f"report units {self.units!r}: must be one of {', '.join(SPEED_UNITS)}"
+            )
         unknown = [s for s in self.sections if s not in REPORT_SECTIONS]
         if unknown or not self.sections:
             raise ValueError(
@@ -300,6 +307,7 @@ def build_report(
     """
     chosen = options or ReportOptions()
     wanted = set(chosen.sections)
+    units = chosen.units
 
     def step(name: str) -> None:
         if progress:
@@ -321,7 +329,7 @@ def build_report(
         if "equilibria" in wanted:
             parts["equilibria"] = _equilibria_part(case, found, stable, curve)
         if "response" in wanted:
-            figure = _svg(plot_response(curve))
+            figure = _svg(plot_response(curve, scale=1 / SPEED_UNITS[units], unit=units))
             parts["response"] = (
                 f'<h2>Response versus speed</h2><div class="figure" id="fig-response">'
                 f"{figure}</div>"
@@ -330,45 +338,47 @@ def build_report(
         step("continuation")
         branches = continuation(case, "operation.speed", low, high)
         if "bifurcation" in wanted:
-            parts["bifurcation"] = _bifurcation_part(branches, omega_c)
+            parts["bifurcation"] = _bifurcation_part(branches, omega_c, units)
     if "campbell" in wanted:
         step("Campbell diagram")
         speeds = np.linspace(low, high, 40)
         diagrams = [campbell(case, speeds, state) for state in ("rotor", "balanced")]
-        parts["campbell"] = _campbell_part(diagrams)
+        parts["campbell"] = _campbell_part(diagrams, units)
     if "cycles" in wanted:
         step("cycle branches")
         parts["cycles"] = (
             "<h2>Periodic orbits</h2><p>The cycles born at the Hopf points of the "
             "continuation, by collocation, with their Floquet multipliers (stable: all but "
-            f"the trivial one inside the unit circle).</p>{cycles_section(case, branches, _svg)}"
+            "the trivial one inside the unit circle).</p>"
+            f"{cycles_section(case, branches, _svg, units)}"
         )
     if "run-up" in wanted:
         step("run-up transient")
-        parts["run-up"] = _run_up_part(run_up_transient(case, chosen))
+        parts["run-up"] = _run_up_part(run_up_transient(case, chosen), units)
     if "basins" in wanted:
         step("probability of balancing")
-        parts["basins"] = f"<h2>Probability of balancing</h2>{basins_section(case, _svg)}"
+        basins = basins_section(case, _svg, units)
+        parts["basins"] = f"<h2>Probability of balancing</h2>{basins}"
     if "3d" in wanted:
         step("3D view")
         shown = stable or (found.equilibria[0] if found.equilibria else None)
         parts["3d"] = _view_part(case, shown, chosen.exaggerate, chosen.tilt_exaggerate)
     step("writing")
     body = "\n".join(parts[name] for name in REPORT_SECTIONS if name in parts)
-    page = _page(case, body)
+    page = _page(case, body, units)
     path = Path(path)
     path.write_text(page, encoding="utf-8")
     return path
 
 
-def _page(case: Case, body: str) -> str:
+def _page(case: Case, body: str, units: str) -> str:
     frame = case.layout.torsional_damping_frame
     stiffness = "sqrt(Σk_b/M)" if case.bearings else "sqrt(k/M)"
     return f"""<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">
 <title>ballbalancer report</title><style>{_STYLE}</style></head><body>
 <h1>Rotor with a skew-mounted automatic ball balancer</h1>
 <p class="note">ballbalancer {__version__}; {_frame_words(frame)}; ω_c = {stiffness} =
-{case.critical_speed:.6g} rad/s.</p>
+{format_speed(case.critical_speed, units, 6)}.</p>
 <h2>Case</h2>{_case_table(case)}
 {body}
 </body></html>"""
@@ -395,31 +405,32 @@ def _equilibria_part(
     )
 
 
-def _bifurcation_part(branches: BranchSet, omega_c: float) -> str:
+def _bifurcation_part(branches: BranchSet, omega_c: float, units: str) -> str:
     items = "".join(
-        f"<li>{b.type.replace('_', ' ')} at ω = {b.parameter:.8g} rad/s "
+        f"<li>{b.type.replace('_', ' ')} at ω = {format_speed(b.parameter, units, 8)} "
         f"({b.parameter / omega_c:.5g} ω_c), branch {b.branch}</li>"
         for b in branches.bifurcations
     )
     return (
         f"<h2>Bifurcation diagram</h2><p>{html.escape(branches.message)}</p><ul>{items}</ul>"
-        f'<div class="figure" id="fig-bifurcation">{_svg(plot_bifurcation(branches))}</div>'
+        f'<div class="figure" id="fig-bifurcation">'
+        f"{_svg(plot_bifurcation(branches, scale=1 / SPEED_UNITS[units], unit=units))}</div>"
     )
 
 
-def _campbell_part(diagrams: list[CampbellDiagram]) -> str:
+def _campbell_part(diagrams: list[CampbellDiagram], units: str) -> str:
     return (
         "<h2>Campbell diagram</h2><p>Natural frequencies in the fixed frame against speed, "
         "for the rotor alone and about the balanced state; critical speeds where a rotor "
-        f"mode meets 1X: {html.escape(_critical_words(diagrams))}.</p>"
-        f'<div class="figure" id="fig-campbell">{_svg(_campbell_figure(diagrams))}</div>'
+        f"mode meets 1X: {html.escape(_critical_words(diagrams, units))}.</p>"
+        f'<div class="figure" id="fig-campbell">{_svg(_campbell_figure(diagrams, units))}</div>'
     )
 
 
-def _run_up_part(run: Trajectory) -> str:
+def _run_up_part(run: Trajectory, units: str) -> str:
     then = "" if run.driven else ", then constant"
     return (
-        f"<h2>Run-up transient</h2><p>{html.escape(run.describe_drive())}{then}; "
+        f"<h2>Run-up transient</h2><p>{html.escape(run.describe_drive(units))}{then}; "
         f"{html.escape(run.message)}.</p>"
         f'<div class="figure" id="fig-transient">{_svg(plot_time_history(run))}</div>'
         f'<div class="figure" id="fig-orbit">{_svg(plot_orbit(run))}</div>'

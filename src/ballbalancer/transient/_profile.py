@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..case import format_speed
+
 __all__ = ["SpeedProfile"]
 
 
@@ -95,9 +97,12 @@ class SpeedProfile:
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         return np.array(self.times, dtype=float), np.array(self.speeds, dtype=float)
 
-    def describe(self) -> str:
+    def describe(self, units: str = "rad/s") -> str:
+        """``constant 300 rad/s`` or ``piecewise linear (0 s, 50 rad/s), …``, the speeds in
+        ``units`` (one of :data:`~ballbalancer.case.SPEED_UNITS`)."""
         if self.is_constant:
-            return f"constant {self.speeds[0]:.6g} rad/s"
+            return f"constant {format_speed(self.speeds[0], units, 6)}"
         return "piecewise linear " + ", ".join(
-            f"({t:.6g} s, {w:.6g} rad/s)" for t, w in zip(self.times, self.speeds, strict=True)
+            f"({t:.6g} s, {format_speed(w, units, 6)})"
+            for t, w in zip(self.times, self.speeds, strict=True)
         )

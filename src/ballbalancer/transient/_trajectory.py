@@ -13,7 +13,7 @@ from .._names import ROTOR_COORDINATE_NAMES
 from .._results import ReadOnlyArrays
 from .._status import RESULTS
 from ..analysis import CONTACT_EVENTS, ContactPairs
-from ..case import PARAMETERS, Case, Layout, flatten
+from ..case import PARAMETERS, Case, Layout, flatten, format_speed
 from ._profile import SpeedProfile
 
 if TYPE_CHECKING:
@@ -207,20 +207,21 @@ class Trajectory(ReadOnlyArrays):
             "restitution": [float(e) for e in pairs.restitution],
         }
 
-    def describe_drive(self) -> str:
-        """The speed profile, or the motor and the speed it started from."""
+    def describe_drive(self, units: str = "rad/s") -> str:
+        """The speed profile, or the motor and the speed it started from, the speeds in
+        ``units`` (one of :data:`~ballbalancer.case.SPEED_UNITS`)."""
         if not self.driven:
-            return self.profile.describe()
+            return self.profile.describe(units)
         motor = self.case.motor
         assert motor is not None
         if motor.torque_curve:
             return (
                 f"motor torque curve of {len(motor.torque_curve)} points from "
-                f"ω = {self.omega[0]:.4g} rad/s"
+                f"ω = {format_speed(self.omega[0], units, 4)}"
             )
         return (
             f"motor T = {motor.torque_at_zero_speed:.4g} − {motor.torque_slope:.4g}·ω N m "
-            f"from ω = {self.omega[0]:.4g} rad/s"
+            f"from ω = {format_speed(self.omega[0], units, 4)}"
         )
 
     def _repr_html_(self) -> str:
