@@ -173,3 +173,44 @@ def test_a_run_of_the_hanging_rotor_ends_on_its_steady_state(hanging) -> None:
     assert refined is not None and "forced" in refined.message
     assert refined.mean_whirl == pytest.approx(state.mean_whirl, rel=1e-6)
     assert json.loads(json.dumps(refined.to_dict()))["kind"] == "periodic"
+
+
+def test_continued_in_speed_a_steady_state_passes_its_fold() -> None:
+    """The reference rotor under a weak transverse gravity (0.05 m/s²) keeps the folds of
+    its equilibria: continued from 80 rad/s towards 90 rad/s, two of its four steady states
+    meet a fold where natural steps in speed fail, and the branch goes on by
+    pseudo-arclength shooting (the period forced to 2π/ω) and turns back. The turning
+    speed equals the autonomous rotor's fold (83.60282 rad/s, continuation of the
+    equilibria) to 1e-5, one real multiplier passes +1 there (stable on one side, unstable
+    on the other), and the states after the turn are the branch's other half: at the same
+    speed they whirl differently from the states before it."""
+    from ballbalancer import continuation, reference_case
+
+    weak = {"environment.gravity": 0.05, "environment.gravity_direction": '"transverse"'}
+    case = reference_case().with_overrides({**weak, "operation.speed": 80.0})
+    fold = next(
+        b.parameter
+        for b in continuation(reference_case(), "operation.speed", 80.0, 90.0).bifurcations
+        if b.type == "fold"
+    )
+    found = steady_states(case, starts=0)
+    assert len(found.states) == 4
+    turned = 0
+    for state in found.states:
+        branch = continue_steady(case, state.state, to=90.0, points=30)
+        assert branch.status.name == "successful", branch.message
+        if branch.speeds[-1] == pytest.approx(90.0):
+            continue
+        turned += 1
+        top = int(np.argmax(branch.speeds))
+        assert branch.speeds[top] == pytest.approx(fold, rel=1e-5)
+        assert branch.speeds[-1] < branch.speeds[top] - 1e-2  # it came back
+        assert "a fold at" in branch.message and branch.folds == (branch.speeds[top],)
+        assert branch.stability[0] != branch.stability[-1]
+        largest = [m[np.argmin(np.abs(m - 1.0))] for m in branch.multipliers]
+        assert min(abs(m - 1.0) for m in largest[top - 1 : top + 2]) < 2e-2
+        back = branch.speeds[-1]
+        before = int(np.argmin(np.abs(branch.speeds[:top] - back)))
+        assert abs(branch.speeds[before] - back) < 0.2
+        assert abs(branch.max_whirl[-1] - branch.max_whirl[before]) > 1e-6
+    assert turned == 2

@@ -105,6 +105,7 @@ def steady(
                     "stability": list(branch.stability),
                     "status": branch.status.name,
                     "message": branch.message,
+                    "folds": list(branch.folds),
                 }
         data["display_units"] = shown
         typer.echo(json.dumps(data, indent=1))
@@ -134,5 +135,6 @@ def steady(
         console.print(
             f"#{k} in speed, {span}: {len(branch.speeds)} steady states, stable at {stable} "
             f"of them ({branch.status.name})"
+            + "".join(f"; turned back at a fold, {show_speed(v, shown, 8)}" for v in branch.folds)
         )
     console.print(f"status: {found.status.name} — {found.message}", highlight=False)

@@ -232,17 +232,21 @@ class CycleProblem:
         return flow.variational(sol.y[:, 0] * self.scale, period)[1]
 
 
-def _crossing(before: np.ndarray, after: np.ndarray) -> str | None:
+def _crossing(before: np.ndarray, after: np.ndarray, autonomous: bool = True) -> str | None:
     """How the multipliers outside the unit circle changed between two cycles: the kind of
-    the multiplier that crossed (its value nearest the circle), or None."""
+    the multiplier that crossed (its value nearest the circle), or None; an autonomous
+    orbit's trivial multiplier (the one nearest 1) is left out."""
+
+    def nontrivial(m: np.ndarray) -> np.ndarray:
+        return np.delete(m, np.argmin(np.abs(m - 1.0))) if autonomous else m
 
     def outside(m: np.ndarray) -> np.ndarray:
-        others = np.delete(m, np.argmin(np.abs(m - 1.0)))
+        others = nontrivial(m)
         return others[np.abs(others) > 1.0]
 
     if len(outside(before)) == len(outside(after)):
         return None
-    others = np.delete(after, np.argmin(np.abs(after - 1.0)))
+    others = nontrivial(after)
     nearest = others[np.argmin(np.abs(np.abs(others) - 1.0))]
     if abs(nearest.imag) > 1e-6 * max(abs(nearest), 1e-300):
         return "neimark-sacker"
@@ -300,9 +304,10 @@ def assemble_branch(
     values = np.array([r.parameter for r in rows])
     turns = np.flatnonzero(np.diff(np.sign(np.diff(values))) != 0) + 1
     multipliers = np.array([r.multipliers for r in rows])
+    autonomous = not case.layout.periodic
     crossings = []
     for k in range(1, len(rows)):
-        kind = _crossing(multipliers[k - 1], multipliers[k])
+        kind = _crossing(multipliers[k - 1], multipliers[k], autonomous)
         if kind == "fold" and not any(k - 1 <= t <= k for t in turns):
             kind = "branch-point"  # +1 with μ going on: a pitchfork (the balls' symmetry)
         if kind is not None:
@@ -317,7 +322,7 @@ def assemble_branch(
         np.array([r.max_whirl for r in rows]),
         np.array([r.state for r in rows]),
         multipliers,
-        tuple(floquet_label(m) for m in multipliers),
+        tuple(floquet_label(m, autonomous) for m in multipliers),
         tuple(float(values[k]) for k in turns),
         tuple(crossings),
         status,

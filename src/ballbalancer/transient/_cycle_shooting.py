@@ -11,6 +11,11 @@ multipliers of each cycle are the eigenvalues of Φ(T) at the converged cycle, s
 branch passes folds of cycles (μ turning) and reports them, with the crossings of the
 unit circle (:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
 solved at μ = ``to`` exactly, once the branch has passed it.
+
+A time-periodic layout (anisotropic bearings, transverse gravity) continued in the speed ω
+has its period forced, T = 2π/ω: the phase condition is then replaced by T·ω = 2π (as
+T/T₀ − 2π/(ω T₀) = 0), so the same corrector and predictor pass the folds of its periodic
+steady states (:func:`~._steady.continue_steady`).
 """
 
 from __future__ import annotations
@@ -47,6 +52,9 @@ class _Shooting:
     def __init__(self, case: Case, key: str, period: float) -> None:
         self.flow = OrbitFlow(case, key)
         self.key = key
+        self.forced = case.layout.periodic
+        if self.forced and key != "operation.speed":
+            raise ValueError(f"a time-periodic case is continued in operation.speed, not {key}")
         self.mu_scale = max(abs(float(self.flow.params[self.flow.index])), 1.0)
         self.period0 = float(period)
         self.width = 2 * self.flow.size
@@ -67,9 +75,7 @@ class _Shooting:
         first iterate and kept while the residual falls tenfold a step (chord steps, each
         one flow of the state alone); Φ(T) is then integrated once more at the converged
         cycle, for its multipliers."""
-        y_k, _, mu_k = self.unpack(anchor)
-        field = self.flow.field(y_k, mu_k) / self.flow.scale
-        phase = np.concatenate([field / max(float(np.linalg.norm(field)), 1e-300), [0.0, 0.0]])
+        phase = self._phase(anchor)
         jac: np.ndarray | None = None
         before = math.inf
         try:
@@ -79,11 +85,11 @@ class _Shooting:
                     return None
                 if jac is None:
                     end, phi = self.flow.variational(y, period, mu)
-                    jac = self._jacobian(phi, end, y, period, mu, phase, row)
+                    jac = self._jacobian(phi, end, y, period, mu, self._phase(x, phase), row)
                 else:
                     end = self.flow.end(y, period, mu)
                 gap, turns = self.flow.winding(y, end)
-                value = np.concatenate([gap, [phase @ (x - anchor), row @ x - target]])
+                value = np.concatenate([gap, [self._condition(x, anchor, phase), row @ x - target]])
                 norm = float(np.abs(value).max())
                 if norm < _TOLERANCE:
                     end, phi = self.flow.variational(y, period, mu)
@@ -91,12 +97,35 @@ class _Shooting:
                     return _Cycle(x, phi, turns, float(np.abs(gap).max()))
                 if norm > 0.1 * before:  # slow: a fresh Jacobian at this iterate
                     end, phi = self.flow.variational(y, period, mu)
-                    jac = self._jacobian(phi, end, y, period, mu, phase, row)
+                    jac = self._jacobian(phi, end, y, period, mu, self._phase(x, phase), row)
                 before = norm
                 x = x - np.linalg.solve(jac, value)
         except (FloatingPointError, np.linalg.LinAlgError):
             return None
         return None
+
+    def _phase(self, x: np.ndarray, anchor_row: np.ndarray | None = None) -> np.ndarray:
+        """The row of the second condition's Jacobian at x: the Poincaré phase row
+        ⟨F(y_k)⟩ at the anchor x (autonomous; ``anchor_row``, once made, is kept), or
+        ∂/∂x of T/T₀ − 2π/(μ T₀) (forced: T·ω = 2π)."""
+        w = self.width
+        if self.forced:
+            row = np.zeros(w + 2)
+            row[w] = 1.0
+            row[w + 1] = 2 * math.pi / (self.mu_scale * self.period0 * x[w + 1] ** 2)
+            return row
+        if anchor_row is not None:
+            return anchor_row
+        y_k, _, mu_k = self.unpack(x)
+        field = self.flow.field(y_k, mu_k) / self.flow.scale
+        return np.concatenate([field / max(float(np.linalg.norm(field)), 1e-300), [0.0, 0.0]])
+
+    def _condition(self, x: np.ndarray, anchor: np.ndarray, phase: np.ndarray) -> float:
+        """The second condition's value: ⟨phase, x − anchor⟩, or T/T₀ − 2π/(μ T₀)."""
+        if self.forced:
+            w = self.width
+            return float(x[w] - 2 * math.pi / (self.mu_scale * x[w + 1]) / self.period0)
+        return float(phase @ (x - anchor))
 
     def _jacobian(
         self,

@@ -31,7 +31,7 @@ from .._results import ReadOnlyArrays
 from .._status import RESULTS
 from ..case import Case
 from ._cycles import ball_lattice_states
-from ._orbit import PeriodicOrbit, measure_orbit, shoot_orbit
+from ._orbit import PeriodicOrbit, floquet_label, measure_orbit, shoot_orbit
 from ._profile import SpeedProfile
 from ._setup import named_state, state_scales
 
@@ -46,6 +46,7 @@ __all__ = [
 
 _SAME = 1e-6
 _SPEED = "operation.speed"
+_PAST_THE_FOLD = 8  # the fewest points continued by arclength once a step in speed fails
 
 
 def autonomous_counterpart(case: Case) -> Case:
@@ -208,7 +209,8 @@ def steady_states(
 @dataclass(frozen=True, eq=False)
 class SteadyBranch(ReadOnlyArrays):
     """One steady state continued in speed: per point, the ``speeds`` (rad/s), ``states``
-    (rows), ``max_whirl`` (m), ``multipliers`` (rows) and ``stability``; a status."""
+    (rows), ``max_whirl`` (m), ``multipliers`` (rows) and ``stability``; a status; and
+    ``folds``, the speeds where the branch turned back (its samples there)."""
 
     speeds: np.ndarray
     states: np.ndarray
@@ -217,13 +219,17 @@ class SteadyBranch(ReadOnlyArrays):
     stability: tuple[str, ...]
     status: RESULTS
     message: str
+    folds: tuple[float, ...] = ()
 
 
 def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 20) -> SteadyBranch:
     """The steady state through ``state`` (at the case's speed) continued in speed to
-    ``to`` in ``points`` equal steps, each shot from the secant prediction of the last two;
-    a step that fails is halved (to 1/16), then the branch ends (``partial``: a fold, or
-    the state lost)."""
+    ``to`` in ``points`` equal steps, each shot from the secant prediction of the last two.
+    A step that fails is halved (to 1/16); then, from the last two states, the branch goes
+    on by pseudo-arclength shooting (:func:`~._cycle_shooting.shooting_branch`, the period
+    forced to 2π/ω), which passes a fold of the branch (the speed turns back) — for the
+    points left, or until the speed passes ``to``.  ``partial`` where a step fails there
+    too (the state lost)."""
     speeds: list[float] = []
     rows: list[PeriodicOrbit] = []
     whirls: list[float] = []
@@ -241,6 +247,9 @@ def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 2
             at = case.with_overrides({_SPEED: speed})
             guess = _predict(rows, speeds, speed)
             orbit = shoot_orbit(at, guess, 2 * math.pi / speed)
+        if orbit is None and len(rows) >= 2:
+            natural = (to - case.operation.speed) / max(points - 1, 1)  # before the halvings
+            return _past_the_fold(case, rows, speeds, whirls, to, points, natural)
         if orbit is None:
             status = RESULTS.partial if rows else RESULTS.search_failed
             message = f"; shooting failed at {speed:.8g} rad/s"
@@ -261,6 +270,58 @@ def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 2
         tuple(r.stability for r in rows),
         status,
         f"{len(rows)} steady states from {case.operation.speed:.8g} to {to:.8g} rad/s" + message,
+    )
+
+
+def _past_the_fold(
+    case: Case,
+    rows: list[PeriodicOrbit],
+    speeds: list[float],
+    whirls: list[float],
+    to: float,
+    points: int,
+    step: float,
+) -> SteadyBranch:
+    """The branch of ``rows`` (natural steps in speed that failed past the last) continued
+    by pseudo-arclength shooting from its last two states, for the points left."""
+    from ._cycle_shooting import shooting_branch
+
+    at = case.with_overrides({_SPEED: speeds[-1]})
+    before = (np.array(rows[-2].state), 2 * math.pi / speeds[-2], speeds[-2])
+    arc = shooting_branch(
+        at,
+        _SPEED,
+        np.array(rows[-1].state),
+        2 * math.pi / speeds[-1],
+        to=to,
+        points=max(points - len(rows), _PAST_THE_FOLD) + 1,
+        step=abs(step) / max(speeds[-1], 1.0),
+        land=True,
+        before=before,
+    )
+    width = 2 * case.layout.size
+    natural = len(rows)
+    found = [
+        (float(arc.values[k]), arc.states[k], float(arc.max_whirl[k]), arc.multipliers[k])
+        for k in range(1, len(arc.values))  # its first is the last natural point
+    ]
+    all_speeds = np.array(speeds + [f[0] for f in found])
+    signs = np.sign(np.diff(all_speeds))
+    moving = np.flatnonzero(signs)  # (equal speeds neither turn nor go on)
+    turns = [int(b) for a, b in zip(moving, moving[1:], strict=False) if signs[a] != signs[b]]
+    folds = "".join(f"; a fold at {all_speeds[k]:.8g} rad/s (the speed turned back)" for k in turns)
+    return SteadyBranch(
+        all_speeds,
+        np.array([r.state for r in rows] + [f[1] for f in found]).reshape(-1, width),
+        np.array(whirls + [f[2] for f in found]),
+        np.array([r.multipliers for r in rows] + [f[3] for f in found]).reshape(-1, width),
+        tuple(r.stability for r in rows)
+        + tuple(floquet_label(f[3], autonomous=False) for f in found),
+        arc.status if arc.status != RESULTS.search_failed else RESULTS.partial,
+        f"{len(all_speeds)} steady states from {case.operation.speed:.8g} rad/s: {natural} by "
+        f"steps in speed, then {len(found)} by pseudo-arclength to {all_speeds[-1]:.8g} "
+        f"rad/s{folds}",
+        tuple(float(all_speeds[k]) for k in turns),
     )
 
 
