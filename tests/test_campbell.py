@@ -169,6 +169,23 @@ def test_damping_ratios_and_the_balanced_state() -> None:
     assert set(balanced.to_xarray().data_vars) >= {"frequency", "whirl", "damping_ratio"}
 
 
+def test_the_damping_ratios_are_drawn_under_the_diagram() -> None:
+    """``plot_damping_ratios`` draws every mode's ζ at every speed (the diagram's own
+    values, nothing else), with units on its axes; ``campbell --plot`` and the report put it
+    under the frequencies."""
+    from ballbalancer.plot import plot_damping_ratios
+    from helpers import labels_have_units
+
+    diagram = campbell(reference_case(), np.linspace(50.0, 1500.0, 12))
+    figure = plot_damping_ratios(diagram)
+    ax = figure.axes[0]
+    marks = [line for line in ax.lines if line.get_label() in ("forward", "backward", "axial")]
+    drawn = np.sort(np.concatenate([np.asarray(line.get_ydata(), float) for line in marks]))
+    np.testing.assert_allclose(drawn, np.sort(diagram.damping[np.isfinite(diagram.damping)]))
+    assert np.any(np.isclose(drawn, 0.1, rtol=1e-6))  # c / (2 sqrt(k m)), the cylindrical modes
+    labels_have_units(figure)
+
+
 def test_cli_campbell_writes_json_netcdf_and_a_plot(tmp_path) -> None:
     """``campbell --json --out --plot``: both states, SI in the JSON with the display unit,
     a NetCDF over (state, speed, mode), a PNG; a bad --state is refused with exit 2."""

@@ -50,7 +50,8 @@ def campbell_command(
         Path | None, typer.Option("--out", help="Write NetCDF (one group a state).")
     ] = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", help="Write the diagram (PNG, SVG).")
+        Path | None,
+        typer.Option("--plot", help="Write the diagram and its damping ratios (PNG, SVG)."),
     ] = None,
     units: SpeedUnitsOption = None,
     modes: Annotated[
@@ -109,9 +110,14 @@ def campbell_command(
     if plot is not None:
         from matplotlib.figure import Figure
 
-        figure = Figure(figsize=(6.4 * len(diagrams), 4.2), layout="constrained")
+        from ..plot import plot_damping_ratios
+
+        figure = Figure(figsize=(6.4 * len(diagrams), 7.6), layout="constrained")
         for k, diagram in enumerate(diagrams):
-            diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[shown], shown)
+            scale = 1 / SPEED_UNITS[shown]
+            diagram.plot(figure.add_subplot(2, len(diagrams), k + 1), scale, shown)
+            below = figure.add_subplot(2, len(diagrams), len(diagrams) + k + 1)
+            plot_damping_ratios(diagram, below, scale, shown)
         figure.savefig(plot)
     if as_json:
         contract = campbell_contract(diagrams, shown)

@@ -10,6 +10,7 @@ from ._figures import plot_ball_positions as plot_ball_positions
 from ._figures import plot_bifurcation as plot_bifurcation
 from ._figures import plot_bifurcation_curves as plot_bifurcation_curves
 from ._figures import plot_campbell as plot_campbell
+from ._figures import plot_damping_ratios as plot_damping_ratios
 from ._figures import plot_mode_shapes as plot_mode_shapes
 from ._figures import plot_orbit as plot_orbit
 from ._figures import plot_response as plot_response

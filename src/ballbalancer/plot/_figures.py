@@ -385,6 +385,37 @@ def plot_campbell(
     return fig
 
 
+def plot_damping_ratios(
+    diagram: CampbellDiagram, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s"
+) -> Figure:
+    """The damping ratio ζ of every mode against speed, the companion of
+    :func:`plot_campbell`: forward whirl ▲, backward ▼, axial ■, ball modes grey; ζ < 0 (an
+    unstable mode) below the dotted zero line; the critical speeds marked.  Speeds are
+    divided by ``scale`` and labelled in ``unit``."""
+    fig, ax = new_axes(ax)
+    speeds = diagram.speeds / scale
+    grid = np.broadcast_to(speeds[:, None], diagram.damping.shape)
+    ball = diagram.kind == 3  # KINDS.index("ball")
+    for marker, sign, label in (("s", 0, "axial"), ("^", 1, "forward"), ("v", -1, "backward")):
+        rotor = (diagram.whirl == sign) & ~ball
+        if rotor.any():
+            style = {"mfc": "none", "ms": 6} if sign == 0 else {"ms": 3}
+            ax.plot(grid[rotor], diagram.damping[rotor], marker, ls="", label=label, **style)
+    if ball.any():
+        ax.plot(grid[ball], diagram.damping[ball], ".", color="0.6", ms=2, label="balls")
+    ax.axhline(0.0, color="k", lw=0.6, ls=":")
+    for value, _kind, sense in diagram.critical_speeds:
+        ax.axvline(
+            value / scale, color=UNSTABLE_COLOUR, lw=0.6, ls="-" if sense == "forward" else ":"
+        )
+    ax.set_xlabel(f"rotor speed [{unit}]")
+    ax.set_ylabel("damping ratio ζ [1]")
+    state = "rotor alone" if diagram.state == "rotor" else "balanced state"
+    ax.set_title(f"Damping ratios, {state}")
+    ax.legend(fontsize=7)
+    return fig
+
+
 def plot_mode_shapes(shapes: ModeShapes, axes: np.ndarray | None = None, modes: int = 6) -> Figure:
     """The lowest ``modes`` modes of :func:`~ballbalancer.analysis.mode_shapes`, one panel
     each: the whirl radius of the shaft's points along the axis

@@ -41,6 +41,7 @@ from ..plot import (
     plot_ball_positions,
     plot_bifurcation,
     plot_characteristic_3d,
+    plot_damping_ratios,
     plot_orbit,
     plot_response,
     plot_time_history,
@@ -213,9 +214,11 @@ def _critical_words(diagrams: list[CampbellDiagram], units: str) -> str:
 
 
 def _campbell_figure(diagrams: list[CampbellDiagram], units: str) -> Figure:
-    figure = Figure(figsize=(12.8, 4.2), layout="constrained")
+    figure = Figure(figsize=(12.8, 7.6), layout="constrained")
+    n, scale = len(diagrams), 1 / SPEED_UNITS[units]
     for k, diagram in enumerate(diagrams):
-        diagram.plot(figure.add_subplot(1, len(diagrams), k + 1), 1 / SPEED_UNITS[units], units)
+        diagram.plot(figure.add_subplot(2, n, k + 1), scale, units)
+        plot_damping_ratios(diagram, figure.add_subplot(2, n, n + k + 1), scale, units)
     return figure
 
 
