@@ -94,3 +94,20 @@ def test_a_design_run_estimated_over_an_hour_is_refused_before_it_starts() -> No
     assert refused.exit_code == 2, refused.output
     assert "--maxiter/--popsize: estimated" in refused.stderr
     assert "--allow-long" in refused.stderr and "Traceback" not in refused.output
+
+
+def test_a_basin_estimate_estimated_over_an_hour_is_refused_before_it_starts(tmp_path) -> None:
+    """``basins`` times one run first (with 50 runs or more in all): 10⁷ runs at one point,
+    or 10⁵ runs at each of 200 grid points, are refused with exit 2 naming the options and
+    --allow-long, and the grid's store is not written."""
+    args = ["basins", "examples/reference.toml", "--t-end", "5", "--limit", "20"]
+    refused = runner.invoke(app, [*args, "--samples", "10000000"])
+    assert refused.exit_code == 2, refused.output
+    assert "--samples: estimated" in refused.stderr and "--allow-long" in refused.stderr
+    store = tmp_path / "basins.zarr"
+    grid = ["--grid", "operation.speed=100:300:200", "--out", str(store)]
+    refused = runner.invoke(app, [*args, "--samples", "100000", *grid])
+    assert refused.exit_code == 2, refused.output
+    assert "--samples/--grid: estimated" in refused.stderr
+    assert not store.exists()
+    assert "Traceback" not in refused.output

@@ -26,6 +26,7 @@ from ._common import (
     speed_units,
     wide_console,
 )
+from ._estimate import announce, check_fits
 from ._sweep import report_grid, run_grid
 
 if TYPE_CHECKING:
@@ -33,6 +34,8 @@ if TYPE_CHECKING:
     from ..transient import BasinEstimate, BasinOptions
 
 __all__ = ["basins"]
+
+_TIMED_FROM = 50  # runs in all from which one run is timed before the work starts
 
 
 def _estimate_table(estimate: BasinEstimate) -> Table:
@@ -104,9 +107,16 @@ def basins(
         Path | None,
         typer.Option("--plot", help="With a one-axis --grid: P(balanced) against it (PNG, SVG)."),
     ] = None,
+    allow_long: Annotated[
+        bool,
+        typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
+    ] = False,
 ) -> None:
     """Estimate P(balanced): the fraction of runs from random ball positions that end
-    balanced, with its confidence interval; one point, or a grid (Dask, resumable)."""
+    balanced, with its confidence interval; one point, or a grid (Dask, resumable).
+
+    With 50 runs or more in all, one run is first timed (after a first, which compiles): an
+    estimate over 10 s is announced, one over an hour refused unless --allow-long."""
     from ..transient import BasinOptions, basin_estimate
 
     loaded = load_case_or_exit(case, overrides)
@@ -121,12 +131,14 @@ def basins(
             fail(f"--plot: P(balanced) is drawn against one --grid axis, not {len(grid)}")
         check_output_file(plot, "--plot")
         shown = speed_units(units, case)
+        _check_cost(loaded, options, _grid_points(loaded, grid), workers, allow_long)
         _basin_sweep(loaded, grid, out, options, resume, workers, scheduler, shown, plot)
         return
     if plot is not None:
         fail("--plot goes with a one-axis --grid (P(balanced) against it)")
     if out is not None or resume or scheduler is not None:
         fail("--out, --resume and --scheduler go with --grid; one point prints its result")
+    _check_cost(loaded, options, 1, workers, allow_long)
     console = wide_console()
     bar = Progress(
         TextColumn("runs"),
@@ -154,6 +166,54 @@ def basins(
         typer.echo(json.dumps({**estimate.to_dict(), "status": "successful"}, indent=2))
         return
     console.print(_estimate_table(estimate))
+
+
+def _grid_points(loaded: Case, grid: list[str]) -> int:
+    """The number of points of the --grid axes (1 where they do not parse: the sweep
+    itself reports that)."""
+    import math
+
+    from ..sweep import parse_grid
+
+    try:
+        return math.prod(len(parse_grid(spec, loaded)) for spec in grid)
+    except ValueError:
+        return 1
+
+
+def _check_cost(
+    loaded: Case, options: BasinOptions, points: int, workers: int | None, allow_long: bool
+) -> None:
+    """Time one run of the estimate (after a first) and announce or refuse
+    (:func:`check_fits`) samples × points of them on the workers."""
+    import dataclasses
+    import os
+    import time
+
+    from ..transient import basin_estimate
+
+    runs = options.samples * points
+    if runs < _TIMED_FROM:
+        return
+    one = dataclasses.replace(options, samples=1)
+    try:
+        with first_use(loaded, "simulate"):
+            basin_estimate(loaded, one, workers=1)
+            started = time.perf_counter()
+            basin_estimate(loaded, one, workers=1)
+            each = time.perf_counter() - started
+    except ValueError:
+        return  # the estimate itself reports it
+    lanes = 1 if workers == 0 else (workers or os.cpu_count() or 1)
+    seconds = each * runs / lanes
+    option = "--samples/--grid" if points > 1 else "--samples"
+    check_fits(option, seconds, allow_long)
+    announce(
+        f"basins: {runs} runs ({each:.2g} s each, one run timed, on {lanes} worker"
+        f"{'s' if lanes > 1 else ''})",
+        seconds,
+        "; runs that settle sooner cost less",
+    )
 
 
 def _basin_sweep(
