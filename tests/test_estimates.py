@@ -111,3 +111,14 @@ def test_a_basin_estimate_estimated_over_an_hour_is_refused_before_it_starts(tmp
     assert "--samples/--grid: estimated" in refused.stderr
     assert not store.exists()
     assert "Traceback" not in refused.output
+
+
+def test_a_cycle_search_estimated_over_an_hour_is_refused_before_it_starts() -> None:
+    """``cycles`` bounds its transients' cost by a probe of one run: 10000 starts of up to
+    10⁵ s each (and as many at each nearby speed) are refused with exit 2 naming
+    --starts/--limit and --allow-long."""
+    args = ["cycles", "examples/reference.toml", "--starts", "10000", "--limit", "100000"]
+    refused = runner.invoke(app, args)
+    assert refused.exit_code == 2, refused.output
+    assert "--starts/--limit: estimated" in refused.stderr and "--allow-long" in refused.stderr
+    assert "Traceback" not in refused.output

@@ -26,6 +26,7 @@ from ._common import (
     step_bar,
     wide_console,
 )
+from ._estimate import announce, check_fits
 from ._values import parse_parameter_value
 
 __all__ = ["cycles"]
@@ -77,6 +78,10 @@ def cycles(
         ),
     ] = None,
     units: SpeedUnitsOption = None,
+    allow_long: Annotated[
+        bool,
+        typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
+    ] = False,
 ) -> None:
     """List every periodic orbit (limit cycle) at the case's own parameters, stable and
     unstable: period, Floquet multipliers and stability, whirl, each ball's drift rate,
@@ -106,6 +111,9 @@ def cycles(
     shares = _shares(nearby) if "nearby" in chosen else ()
     if not (0 < window < 1):
         fail(f"--window {window!r}: must be a share between 0 and 1")
+    if "transients" in chosen or "nearby" in chosen:
+        runs = starts * (("transients" in chosen) + len(shares))
+        _check_cost(loaded, runs, limit, allow_long)
     with step_bar("cycles") as bar:
         task = bar.add_task("starting", total=None)
         try:
@@ -159,6 +167,25 @@ def cycles(
     console = wide_console()
     console.print(table)
     console.print(f"status: {found.status.name} — {found.message}", highlight=False)
+
+
+def _check_cost(loaded: Case, runs: int, limit: float, allow_long: bool) -> None:
+    """The transients' cost at most: ``runs`` runs of ``limit`` s each, from a probe of one
+    (:func:`~ballbalancer.transient.estimate_run`); announce it, or refuse it
+    (:func:`check_fits`)."""
+    from ..transient import estimate_run
+
+    try:
+        with first_use(loaded, "simulate"):
+            each = estimate_run(loaded, limit).wall_time
+    except (CaseError, ValueError):
+        return  # the search itself reports it
+    check_fits("--starts/--limit", each * runs, allow_long)
+    announce(
+        f"cycles: {runs} transients of up to {limit:g} s",
+        each * runs,
+        "; an upper bound: a run stops when it has a verdict",
+    )
 
 
 def _ways(text: str) -> tuple[str, ...]:
