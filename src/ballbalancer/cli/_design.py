@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.markup import escape
@@ -135,19 +135,16 @@ def design_command(
         bound = None if limit is None else parse_positive(limit, "length", "--balanced-below")
     except (CaseError, ValueError) as exc:
         fail(str(exc).replace("--from", "--band").replace("--to", "--band"))
+    settings: dict[str, Any] = {
+        "limit": bound,
+        "min_p_balanced": min_p_balanced,
+        "basin_samples": samples,
+        "maxiter": maxiter,
+        "popsize": popsize,
+        "workers": workers,
+    }
     with first_use(loaded, "equilibria"):
-        _check_cost(
-            loaded,
-            variables,
-            speeds,
-            bound,
-            min_p_balanced,
-            samples,
-            maxiter,
-            popsize,
-            workers,
-            allow_long,
-        )
+        _check_cost(loaded, variables, speeds, settings, allow_long)
     with step_bar("design") as bar:
         task = bar.add_task("starting", total=None)
         try:
@@ -157,14 +154,9 @@ def design_command(
                     variables,
                     speeds,
                     objective=objective,
-                    limit=bound,
-                    min_p_balanced=min_p_balanced,
-                    basin_samples=samples,
                     seed=seed,
-                    maxiter=maxiter,
-                    popsize=popsize,
-                    workers=workers,
                     progress=lambda n: bar.update(task, description=f"{n} designs evaluated"),
+                    **settings,
                 )
         except (CaseError, ValueError) as exc:
             fail(str(exc))
@@ -184,29 +176,15 @@ def _check_cost(
     loaded: Case,
     variables: list[DesignVariable],
     speeds: np.ndarray,
-    bound: float | None,
-    min_p_balanced: float | None,
-    samples: int,
-    maxiter: int,
-    popsize: int,
-    workers: int,
+    settings: dict[str, Any],
     allow_long: bool,
 ) -> None:
-    """Time the box's middle design and announce or refuse (:func:`check_fits`) the run."""
+    """Time the box's middle design and announce or refuse (:func:`check_fits`) the run
+    with these ``settings`` (:func:`~ballbalancer.analysis.design_cost`'s keywords)."""
     from ..analysis import design_cost
 
     try:
-        cost = design_cost(
-            loaded,
-            variables,
-            speeds,
-            limit=bound,
-            min_p_balanced=min_p_balanced,
-            basin_samples=samples,
-            maxiter=maxiter,
-            popsize=popsize,
-            workers=workers,
-        )
+        cost = design_cost(loaded, variables, speeds, **settings)
     except (CaseError, ValueError):
         return  # the run itself reports it
     check_fits("--maxiter/--popsize", cost.seconds, allow_long)

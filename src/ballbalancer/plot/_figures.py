@@ -349,6 +349,24 @@ def plot_ball_positions(equilibrium: Equilibrium, ax: Axes | None = None) -> Fig
     return fig
 
 
+def _mode_marks(
+    ax: Axes, diagram: CampbellDiagram, values: np.ndarray, speeds: np.ndarray
+) -> np.ndarray:
+    """Each mode's ``values`` (per speed and mode) against ``speeds``: forward whirl ▲,
+    backward ▼, axial ■ (first and hollow: it often shares √(k/m) with the others), ball
+    modes grey dots; the ball modes' mask."""
+    grid = np.broadcast_to(speeds[:, None], values.shape)
+    ball = diagram.kind == 3  # KINDS.index("ball")
+    for marker, sign, label in (("s", 0, "axial"), ("^", 1, "forward"), ("v", -1, "backward")):
+        rotor = (diagram.whirl == sign) & ~ball
+        if rotor.any():
+            style = {"mfc": "none", "ms": 6} if sign == 0 else {"ms": 3}
+            ax.plot(grid[rotor], values[rotor], marker, ls="", label=label, **style)
+    if ball.any():
+        ax.plot(grid[ball], values[ball], ".", color="0.6", ms=2, label="balls")
+    return ball
+
+
 def plot_campbell(
     diagram: CampbellDiagram, ax: Axes | None = None, scale: float = 1.0, unit: str = "rad/s"
 ) -> Figure:
@@ -357,17 +375,7 @@ def plot_campbell(
     dotted).  Speeds and frequencies are divided by ``scale`` and labelled in ``unit``."""
     fig, ax = new_axes(ax)
     speeds = diagram.speeds / scale
-    grid = np.broadcast_to(speeds[:, None], diagram.frequency.shape)
-    ball = diagram.kind == 3  # KINDS.index("ball")
-    for marker, sign, label in (("s", 0, "axial"), ("^", 1, "forward"), ("v", -1, "backward")):
-        rotor = (diagram.whirl == sign) & ~ball
-        if rotor.any():  # axial first and hollow: it often shares √(k/m) with the others
-            style = {"mfc": "none", "ms": 6} if sign == 0 else {"ms": 3}
-            ax.plot(
-                grid[rotor], diagram.frequency[rotor] / scale, marker, ls="", label=label, **style
-            )
-    if ball.any():
-        ax.plot(grid[ball], diagram.frequency[ball] / scale, ".", color="0.6", ms=2, label="balls")
+    ball = _mode_marks(ax, diagram, diagram.frequency / scale, speeds)
     ax.plot(speeds, speeds, "k--", lw=0.8, label="1X")
     for value, kind, sense in diagram.critical_speeds:
         line = "-" if sense == "forward" else ":"
@@ -393,16 +401,7 @@ def plot_damping_ratios(
     unstable mode) below the dotted zero line; the critical speeds marked.  Speeds are
     divided by ``scale`` and labelled in ``unit``."""
     fig, ax = new_axes(ax)
-    speeds = diagram.speeds / scale
-    grid = np.broadcast_to(speeds[:, None], diagram.damping.shape)
-    ball = diagram.kind == 3  # KINDS.index("ball")
-    for marker, sign, label in (("s", 0, "axial"), ("^", 1, "forward"), ("v", -1, "backward")):
-        rotor = (diagram.whirl == sign) & ~ball
-        if rotor.any():
-            style = {"mfc": "none", "ms": 6} if sign == 0 else {"ms": 3}
-            ax.plot(grid[rotor], diagram.damping[rotor], marker, ls="", label=label, **style)
-    if ball.any():
-        ax.plot(grid[ball], diagram.damping[ball], ".", color="0.6", ms=2, label="balls")
+    _mode_marks(ax, diagram, diagram.damping, diagram.speeds / scale)
     ax.axhline(0.0, color="k", lw=0.6, ls=":")
     for value, _kind, sense in diagram.critical_speeds:
         ax.axvline(
