@@ -25,6 +25,8 @@ from ._contact import sample_probe as sample_probe
 from ._contact_equilibria import contact_state_at as contact_state_at
 from ._continuation import continuation as continuation
 from ._continuation import parameter_index as parameter_index
+from ._critical import RotorCriticalSpeeds as RotorCriticalSpeeds
+from ._critical import rotor_critical_speeds as rotor_critical_speeds
 from ._design import OBJECTIVES as OBJECTIVES
 from ._design import DesignCost as DesignCost
 from ._design import DesignPoint as DesignPoint

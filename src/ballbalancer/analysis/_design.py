@@ -42,7 +42,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import Case, CaseError
 from ._contact import has_contact
-from ._equilibria import find_equilibria, follow_equilibrium, station_whirl
+from ._equilibria import find_equilibria, follow_equilibrium, station_whirl, tilt_angle
 
 __all__ = [
     "OBJECTIVES",
@@ -189,7 +189,7 @@ class _Evaluator:
                 continue
             best = min(states, key=lambda q: station_whirl(at, q))
             whirls.append(station_whirl(at, best))
-            tilts.append(math.acos(min(1.0, math.cos(best[3]) * math.cos(best[4]))))
+            tilts.append(tilt_angle(best))
         if missing:
             return DesignPoint(values, mass, math.inf, math.inf, _NO_STATE * missing)
         whirl, tilt = max(whirls), max(tilts)

@@ -51,6 +51,7 @@ __all__ = [
     "lattice_starts",
     "scaled_distances",
     "station_whirl",
+    "tilt_angle",
 ]
 
 # The lattice is shifted off the symmetric angles (0, π/2, …) where Jacobians of the
@@ -151,7 +152,7 @@ def _describe_all(
                 coordinates=q,
                 stability=classify(spectra[k]),
                 whirl_radius=whirl,
-                tilt=float(math.acos(min(1.0, math.cos(q[3]) * math.cos(q[4])))),
+                tilt=tilt_angle(q),
                 d=distances[k],
                 residual=float(residuals[k]),
                 degenerate=bool(singular[k, -1] <= options.degenerate_tolerance * singular[k, 0]),
@@ -220,6 +221,12 @@ def station_whirl(case: Case, q: np.ndarray) -> float:
     """The largest whirl radius of the rotor axis over the case's
     :func:`balance_stations` at coordinates q (m)."""
     return max(_station_whirl(q, z) for z in balance_stations(case))
+
+
+def tilt_angle(q: np.ndarray) -> float:
+    """The angle between the rotor's axis and the spin axis at coordinates q (rad):
+    arccos(cos γ₁ cos γ₂)."""
+    return float(math.acos(min(1.0, math.cos(q[3]) * math.cos(q[4]))))
 
 
 def _station_whirl(q: np.ndarray, station: float) -> float:

@@ -3,14 +3,12 @@ speeds."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from ..case import Case
+from ..case import SPEED_UNITS, Case
 from ._common import (
     CaseArgument,
     SetOption,
@@ -22,10 +20,6 @@ from ._common import (
 )
 
 __all__ = ["check", "critical_speed_table"]
-
-_SCAN_POINTS = 200  # speeds of the rotor alone's Campbell diagram searched for 1X crossings
-_REFINE_POINTS = 11  # speeds of the finer diagram across each crossing's interval
-_REACH = 4.0  # the scan reaches this many times the highest rotor frequency at rest
 
 
 def check(case: CaseArgument, overrides: SetOption = None) -> None:
@@ -40,11 +34,10 @@ def check(case: CaseArgument, overrides: SetOption = None) -> None:
 
 
 def critical_speed_table(case: Case) -> Table:
-    """Every 1X crossing of the Campbell diagram of the rotor alone (:func:`campbell`, state
-    ``"rotor"``: the rotor's own mass m and inertias J_p, J_T, without the balls, on the
-    case's supports, gyroscopic and damped), from rest to the larger of 4× its highest
-    frequency at rest and 2× the operating speed; a time-periodic layout has no such
-    diagram and is said so, and a diagram that cannot be computed says why."""
+    """Every 1X crossing of the rotor alone
+    (:func:`~ballbalancer.analysis.rotor_critical_speeds`); a time-periodic layout has none
+    and is said so, and a diagram that cannot be computed says why."""
+    from ..analysis import rotor_critical_speeds
 
     title = "Critical speeds: 1X crossings of the rotor alone (mass m, inertias J_p, J_T; no balls)"
     table = Table(title=title)
@@ -54,34 +47,14 @@ def critical_speed_table(case: Case) -> Table:
         table.add_row("none", "time-periodic layout: no constant-coefficient modes", "", "")
         return table
     try:
-        found, top = _critical_speeds(case)
+        found = rotor_critical_speeds(case)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         table.add_row("not computed", escape(str(exc)), "", "")
         return table
-    rpm = 60.0 / (2.0 * math.pi)
-    for speed, kind, sense in found:
+    rpm, top = SPEED_UNITS["rpm"], found.searched_to
+    for speed, kind, sense in found.crossings:
         table.add_row(kind, sense, format_value(speed), format_value(speed * rpm))
     table.caption = f"searched from rest to {top:.6g} rad/s ({top * rpm:.6g} rpm)"
-    if not found:
+    if not found.crossings:
         table.add_row("none", "", "", "")
     return table
-
-
-def _critical_speeds(case: Case) -> tuple[list[tuple[float, str, str]], float]:
-    """The crossings of a coarse scan, each placed again on a finer diagram across its
-    interval (the crossing of the same kind and whirl nearest the coarse one), and the
-    scan's top speed."""
-    from ..analysis import campbell
-
-    rest = campbell(case, [1e-6]).frequency[0]
-    top = max(_REACH * float(np.nanmax(rest)), 2.0 * case.operation.speed)
-    if not math.isfinite(top):
-        raise ArithmeticError(f"the rotor's frequencies at rest are not finite ({top})")
-    grid = np.linspace(1e-6, top, _SCAN_POINTS)
-    found = []
-    for speed, kind, sense in campbell(case, grid).critical_speeds:
-        k = int(np.clip(np.searchsorted(grid, speed), 1, len(grid) - 1))
-        fine = campbell(case, np.linspace(grid[k - 1], grid[k], _REFINE_POINTS)).critical_speeds
-        same = [s for s, kf, sf in fine if (kf, sf) == (kind, sense)]
-        found.append((min(same, key=lambda s: abs(s - speed)) if same else speed, kind, sense))
-    return found, top

@@ -7,7 +7,6 @@ Every bad input ends in :func:`fail`: ``error: <message>`` on stderr and exit st
 
 from __future__ import annotations
 
-import math
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -248,7 +247,7 @@ def derived_table(case: Case) -> Table:
     stiffness = "Σ k_b" if case.bearings else "k"
     mass = "m + n m_b" if len(case.planes) <= 1 else "m + Σ n_j m_bj"
     table.add_row(f"total mass M = {mass}", format_value(case.total_mass), "kg")
-    rpm = 60.0 / (2.0 * math.pi)
+    rpm = SPEED_UNITS["rpm"]
     label = f"omega_c = sqrt({stiffness}/M), mass M with the balls (the paper's speed scale)"
     table.add_row(label, format_value(omega_c), "rad/s")
     table.add_row(label, format_value(omega_c * rpm), "rpm")
