@@ -2,9 +2,10 @@
 path, in one run.
 
 Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours, warm:
-- one orbit: :func:`ballbalancer.transient.shoot_orbit` (Newton on the shooting residual
-  with the exact Jacobian from the compiled variational equations; the multipliers are the
-  eigenvalues of the converged monodromy matrix), from the baseline's perturbed start;
+- one orbit: :func:`ballbalancer.transient.shoot_orbit` (the exact Jacobian of the shooting
+  residual from the compiled variational equations, Broyden's steps on flows of the state
+  alone, and the monodromy matrix again at the orbit: its eigenvalues are the multipliers),
+  from the baseline's perturbed start;
 - a branch: pseudo-arclength shooting (``continue_cycle``'s), per cycle, from the last
   two cycles of the collocation branch, 40 cycles;
 - collocation: :func:`ballbalancer.transient.hopf_cycle_branch` per cycle of a 6-cycle branch.
@@ -14,6 +15,9 @@ Baseline: sympy
 residual φ_T(y₀) − y₀ with x_c(y₀) fixed, from the collocation orbit of the same speed
 perturbed by 1e-3 in one ball angle; then the monodromy by central differences of the flow.
 Goal (issue 13): one orbit with its multipliers ≤ 50 ms warm; a 200-point branch ≤ 5 s.
+Not met: the flow is stiff (|λ| up to 712/s on this cycle of 1 rad/s), DOP853 steps near
+its stability boundary, and one monodromy matrix over the 6 s period takes ~55 ms here
+(``transient/_orbit.py`` has the arithmetic).
 
 Run:  python benchmarks/bench_cycles.py
 """

@@ -83,6 +83,22 @@ def test_cycles_agree_with_shooting_and_a_long_transient(branch) -> None:
     assert np.diff(returns).mean() == pytest.approx(branch.periods[k], rel=1e-4)
 
 
+def test_shooting_from_a_perturbed_start_lands_on_the_collocated_cycle(branch) -> None:
+    """From the collocated cycle with one ball angle moved by 1e-3 rad, shooting (one
+    exact Jacobian, then Broyden's steps) returns the collocation period to 1e-10 and one
+    multiplier 1 to 1e-10.  The second multiplier, 0.9967, makes the shooting Jacobian
+    near singular there: a corrector that stopped on a residual just under its tolerance
+    left the period 2e-10 off (relative) and the trivial multiplier 1.3e-9 off."""
+    k = 5
+    at = reference_case().with_overrides({"operation.speed": float(branch.values[k])})
+    start = branch.states[k].copy()
+    start[5] += 1e-3
+    orbit = shoot_orbit(at, start, float(branch.periods[k]))
+    assert orbit is not None and orbit.residual < 1e-10
+    assert orbit.period == pytest.approx(branch.periods[k], rel=1e-10)
+    assert orbit.trivial_multiplier_error < 1e-10
+
+
 def test_cli_cycles_follows_the_hopf_branches() -> None:
     """``cycles --param --from --to --json``: one branch per Hopf point, its cycles below
     μ_H; --param without a range is refused with exit status 2."""

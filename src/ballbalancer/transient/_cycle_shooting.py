@@ -5,8 +5,9 @@ shooting residual (φ_T(y₀; μ) − y₀ − 2π k)/s, the Poincaré phase con
 ⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the pseudo-arclength step
 ⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller 1977; the shooting
 form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §4).  Newton's
-Jacobian is exact in y₀ and T (the monodromy matrix Φ(T) and F(y(T)), from the variational
-equations of :class:`~._orbit.OrbitFlow`) and a central difference of the flow in μ.  The
+matrix is exact in y₀ and T (the monodromy matrix Φ(T) and F(y(T)), from the variational
+equations of :class:`~._orbit.OrbitFlow`) and a central difference of the flow in μ, at the
+last cycle; Broyden's updates keep it while the corrector converges fast.  The
 multipliers of each cycle are the eigenvalues of Φ(T) at the converged cycle, so the
 branch passes folds of cycles (μ turning) and reports them, with the crossings of the
 unit circle (:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
@@ -28,7 +29,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import Case
 from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
-from ._orbit import OrbitFlow, measure_orbit
+from ._orbit import CHORD_POLISH, CHORD_RATE, OrbitFlow, measure_orbit
 
 __all__ = ["shooting_branch"]
 
@@ -40,10 +41,15 @@ _DIFFERENCE = 1e-6  # ∂φ/∂μ: central difference step, relative to μ̂
 
 @dataclass
 class _Cycle:
+    """A converged cycle: its unknowns ``x``, Φ(T), each ball's turns and the residual,
+    with the blocks of Newton's matrix there (Φ's, F(y(T))'s and ∂φ/∂μ's columns,
+    scaled) for the next cycle's corrector."""
+
     x: np.ndarray
     phi: np.ndarray
     turns: np.ndarray
     residual: float
+    blocks: np.ndarray
 
 
 class _Shooting:
@@ -67,42 +73,75 @@ class _Shooting:
         return x[:w] * self.flow.scale, float(x[w] * self.period0), float(x[w + 1] * self.mu_scale)
 
     def correct(
-        self, x: np.ndarray, anchor: np.ndarray, row: np.ndarray, target: float
+        self,
+        x: np.ndarray,
+        anchor: np.ndarray,
+        row: np.ndarray,
+        target: float,
+        blocks: np.ndarray | None = None,
     ) -> _Cycle | None:
         """Newton from ``x`` on the shooting residual, the phase condition at ``anchor``
         (a cycle's x) and the last row ``row``·x = ``target`` (a fixed μ, or the
-        arclength step); None if it does not converge.  The Jacobian is formed at the
-        first iterate and kept while the residual falls tenfold a step (chord steps, each
-        one flow of the state alone); Φ(T) is then integrated once more at the converged
-        cycle, for its multipliers."""
+        arclength step); None if it does not converge.  Newton's matrix is formed from
+        ``blocks`` (a nearby cycle's, :class:`_Cycle`), or else from Φ(T) at the first
+        iterate, and kept with Broyden's rank-one updates while the residual at least
+        halves a step and until it is a hundredth of the tolerance (each step then one flow
+        of the state alone); then Φ(T) is integrated again.  A cycle is accepted only on the
+        residual of that last variational flow."""
         phase = self._phase(anchor)
         jac: np.ndarray | None = None
-        before = math.inf
+        if blocks is not None:
+            jac = self._matrix(blocks, self._phase(x, phase), row)
+        before, last, delta = math.inf, np.zeros(0), np.zeros(0)
         try:
             for _ in range(_NEWTON):
                 y, period, mu = self.unpack(x)
                 if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(x))):
                     return None
-                if jac is None:
+                fresh = jac is None
+                if fresh:
                     end, phi = self.flow.variational(y, period, mu)
-                    jac = self._jacobian(phi, end, y, period, mu, self._phase(x, phase), row)
                 else:
                     end = self.flow.end(y, period, mu)
-                gap, turns = self.flow.winding(y, end)
-                value = np.concatenate([gap, [self._condition(x, anchor, phase), row @ x - target]])
+                value, turns = self._value(x, y, end, anchor, phase, row, target)
                 norm = float(np.abs(value).max())
-                if norm < _TOLERANCE:
-                    end, phi = self.flow.variational(y, period, mu)
-                    gap, turns = self.flow.winding(y, end)
-                    return _Cycle(x, phi, turns, float(np.abs(gap).max()))
-                if norm > 0.1 * before:  # slow: a fresh Jacobian at this iterate
-                    end, phi = self.flow.variational(y, period, mu)
-                    jac = self._jacobian(phi, end, y, period, mu, self._phase(x, phase), row)
-                before = norm
-                x = x - np.linalg.solve(jac, value)
+                if not fresh and (norm < CHORD_POLISH * _TOLERANCE or norm > CHORD_RATE * before):
+                    end, phi = self.flow.variational(y, period, mu)  # Φ at this iterate
+                    value, turns = self._value(x, y, end, anchor, phase, row, target)
+                    norm, fresh = float(np.abs(value).max()), True
+                if fresh and norm < _TOLERANCE:  # ∂φ/∂μ kept from the last matrix, if any
+                    known = None if blocks is None else blocks[:, self.width + 1]
+                    blocks = self._blocks(phi, end, y, period, mu, known)
+                    gap = value[: self.width]
+                    return _Cycle(x, phi, turns, float(np.abs(gap).max()), blocks)
+                if fresh:
+                    blocks = self._blocks(phi, end, y, period, mu)
+                    jac = self._matrix(blocks, self._phase(x, phase), row)
+                elif len(delta):  # Broyden's update from the last step
+                    assert jac is not None
+                    jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
+                assert jac is not None
+                before, last = norm, value
+                delta = -np.linalg.solve(jac, value)
+                x = x + delta
         except (FloatingPointError, np.linalg.LinAlgError):
             return None
         return None
+
+    def _value(
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        end: np.ndarray,
+        anchor: np.ndarray,
+        phase: np.ndarray,
+        row: np.ndarray,
+        target: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The residual (scaled gap, second condition, last row) and each ball's turns."""
+        gap, turns = self.flow.winding(y, end)
+        extra = [self._condition(x, anchor, phase), row @ x - target]
+        return np.concatenate([gap, extra]), turns
 
     def _phase(self, x: np.ndarray, anchor_row: np.ndarray | None = None) -> np.ndarray:
         """The row of the second condition's Jacobian at x: the Poincaré phase row
@@ -127,27 +166,34 @@ class _Shooting:
             return float(x[w] - 2 * math.pi / (self.mu_scale * x[w + 1]) / self.period0)
         return float(phase @ (x - anchor))
 
-    def _jacobian(
+    def _blocks(
         self,
         phi: np.ndarray,
         end: np.ndarray,
         y: np.ndarray,
         period: float,
         mu: float,
-        phase: np.ndarray,
-        row: np.ndarray,
+        mu_column: np.ndarray | None = None,
     ) -> np.ndarray:
-        """The scaled Jacobian: [S⁻¹(Φ − I)S, T₀F(y(T))/s, μ̂ ∂φ/∂μ / s; phase; row]."""
+        """The first w rows of Newton's matrix: [S⁻¹(Φ − I)S, T₀F(y(T))/s, μ̂ ∂φ/∂μ / s],
+        ∂φ/∂μ by a central difference of the flow, or ``mu_column`` where given (a nearby
+        iterate's, for the next cycle's first steps: a corrector that then converges
+        slowly forms its matrix afresh)."""
         flow, w = self.flow, self.width
-        step = _DIFFERENCE * self.mu_scale
-        change = flow.end(y, period, mu + step) - flow.end(y, period, mu - step)
-        jac = np.zeros((w + 2, w + 2))
-        jac[:w, :w] = (phi - np.eye(w)) * flow.scale[None, :] / flow.scale[:, None]
-        jac[:w, w] = self.period0 * flow.field(end, mu) / flow.scale
-        jac[:w, w + 1] = self.mu_scale * change / (2 * step) / flow.scale
-        jac[w] = phase
-        jac[w + 1] = row
-        return jac
+        blocks = np.empty((w, w + 2))
+        blocks[:, :w] = (phi - np.eye(w)) * flow.scale[None, :] / flow.scale[:, None]
+        blocks[:, w] = self.period0 * flow.field(end, mu) / flow.scale
+        if mu_column is None:
+            step = _DIFFERENCE * self.mu_scale
+            change = flow.end(y, period, mu + step) - flow.end(y, period, mu - step)
+            mu_column = self.mu_scale * change / (2 * step) / flow.scale
+        blocks[:, w + 1] = mu_column
+        return blocks
+
+    @staticmethod
+    def _matrix(blocks: np.ndarray, phase: np.ndarray, row: np.ndarray) -> np.ndarray:
+        """Newton's matrix: ``blocks`` over the second condition's row and the last row."""
+        return np.vstack([blocks, phase, row])
 
     def row(self, case: Case, cycle: _Cycle) -> CycleRow:
         y, period, mu = self.unpack(cycle.x)
@@ -198,7 +244,7 @@ def shooting_branch(
         last = history[-1]
         trial, halvings = None, 0
         while trial is None and halvings <= _HALVINGS:
-            trial = _advance(shooting, history, size, direction)
+            trial = _advance(shooting, history, size, direction, cycles[-1].blocks)
             if trial is None:
                 size *= 0.5
                 halvings += 1
@@ -210,7 +256,7 @@ def shooting_branch(
             if land:
                 share = (target - last[w + 1]) / (trial.x[w + 1] - last[w + 1])
                 guess = last + share * (trial.x - last)
-                landed = shooting.correct(guess, last, _fixed_mu(w), target)
+                landed = shooting.correct(guess, last, _fixed_mu(w), target, trial.blocks)
                 trial = landed if landed is not None else trial
             cycles.append(trial)
             break
@@ -236,17 +282,39 @@ def _fixed_mu(width: int) -> np.ndarray:
 
 
 def _advance(
-    shooting: _Shooting, history: list[np.ndarray], size: float, direction: float
+    shooting: _Shooting,
+    history: list[np.ndarray],
+    size: float,
+    direction: float,
+    blocks: np.ndarray,
 ) -> _Cycle | None:
-    """The next cycle: a natural step in μ from a lone first cycle, else the secant
-    predictor and the arclength condition."""
+    """The next cycle: a natural step in μ from a lone first cycle, else the arclength
+    condition along the secant of the last two cycles, from the secant's predictor (the
+    parabola through the last three, where there are three); Newton's matrix starts from
+    ``blocks`` (the last cycle's)."""
     w = shooting.width
     last = history[-1]
     if len(history) == 1:
-        return shooting.correct(last, last, _fixed_mu(w), last[w + 1] + direction * size)
+        return shooting.correct(last, last, _fixed_mu(w), last[w + 1] + direction * size, blocks)
     secant = last - history[-2]
     length = float(np.linalg.norm(secant))
     if length == 0:
         return None
     tangent = secant / length
-    return shooting.correct(last + size * tangent, last, tangent, tangent @ last + size)
+    guess = last + size * tangent
+    if len(history) > 2:  # the parabola through the last three cycles, by chord length
+        older = float(np.linalg.norm(history[-2] - history[-3]))
+        if older > 0:
+            guess = _parabola(history[-3:], (-length - older, -length, 0.0), size)
+    return shooting.correct(guess, last, tangent, tangent @ last + size, blocks)
+
+
+def _parabola(points: list[np.ndarray], at: tuple[float, float, float], s: float) -> np.ndarray:
+    """The quadratic through ``points`` at parameters ``at``, evaluated at ``s``
+    (Lagrange's form)."""
+    (a, b, c), (xa, xb, xc) = at, points
+    return (
+        xa * (s - b) * (s - c) / ((a - b) * (a - c))
+        + xb * (s - a) * (s - c) / ((b - a) * (b - c))
+        + xc * (s - a) * (s - b) / ((c - a) * (c - b))
+    )

@@ -7,14 +7,23 @@ circulate relative to the rotor return modulo 2π).  A time-periodic layout (ani
 bearings, transverse gravity: the spin angle φ = ω t enters) has a forced period, T = 2π/ω
 times the number of turns asked for, and every component of y₀ free.
 
-Newton's Jacobian is exact: [Φ(T) − I, F(y(T))] with the monodromy matrix Φ(T) = ∂φ_T/∂y₀
-integrated with the flow (:meth:`~ballbalancer.compiled.CompiledModel.variational_flow`,
-the compiled DOP853 at rtol 1e-10) at every step, so that the residual and Φ(T) are those
-of one discrete flow and at the converged orbit one multiplier is 1 to ~1e-12 (chord steps
-with the cheaper flow of the state alone left it at 1.5e-9 on the reference rotor's Hopf
-cycle).  At the converged orbit, Φ(T)'s eigenvalues are the Floquet multipliers; one of
-them is 1 for an autonomous orbit (the flow along it).  Stable: every other multiplier
-inside the unit circle (all of them, for a forced orbit).
+Newton's Jacobian is exact at the first iterate: [Φ(T) − I, F(y(T))] with the monodromy
+matrix Φ(T) = ∂φ_T/∂y₀ integrated with the flow
+(:meth:`~ballbalancer.compiled.CompiledModel.variational_flow`, the compiled DOP853 at
+rtol 1e-10).  It is kept, with Broyden's rank-one updates, for steps that each take one
+flow of the state alone (a fifth of the cost), while the residual at least halves a step
+and until it is a hundredth of the tolerance; then Φ(T) is integrated again.  The orbit
+is accepted only on the residual of that last variational flow, so the residual and Φ(T)
+are those of one discrete flow and one multiplier is 1 to ~1e-12.  Φ(T)'s eigenvalues are
+then the Floquet multipliers; one of them is 1 for an autonomous orbit (the flow along
+it).  Stable: every other multiplier inside the unit circle (all of them, for a forced
+orbit).
+
+The floor of the cost: the flow is stiff (on the reference rotor's Hopf cycle the state
+matrix has |λ| up to 712/s against the cycle's 1 rad/s), so DOP853's steps are held near
+its stability boundary, |hλ| ≈ 3, whatever the tolerance: about 1200 steps for 6 s, and
+Φ(T) at ~40 µs a step.  An orbit takes at least two such flows (the first Jacobian, and
+Φ(T) at the orbit).
 """
 
 from __future__ import annotations
@@ -32,6 +41,8 @@ from ._profile import SpeedProfile
 from ._setup import phase_slot, state_scales
 
 __all__ = [
+    "CHORD_POLISH",
+    "CHORD_RATE",
     "FLOW_RTOL",
     "OrbitFlow",
     "OrbitMeasures",
@@ -53,6 +64,13 @@ FLOW_RTOL = 1e-10
 #: Φ over the first steps is wrong by 2 %: the fast modes that y hardly excites).
 PHI_ATOL = 1e-11
 _MAX_NEWTON = 12
+#: Chord steps go on to this share of the tolerance before Φ is integrated again: a
+#: cycle near a fold or a Hopf point has a multiplier near 1, and there a residual just
+#: under the tolerance leaves its state and period off by ~1/(1 − μ) times as much.
+CHORD_POLISH = 1e-2
+#: Φ is integrated afresh where a chord step leaves more than this share of the residual
+#: (a flow of the state alone costs a fifth of one with Φ).
+CHORD_RATE = 0.5
 _OMEGA = PARAMETERS["operation.speed"].index
 #: A multiplier this close to the unit circle is neither inside nor outside: ``marginal``.
 _CIRCLE = 1e-6
@@ -190,24 +208,35 @@ def shoot_orbit(
     autonomous = not case.layout.periodic
     width = 2 * flow.size
     free = np.arange(1, width) if autonomous else np.arange(width)  # x_c on the section
-    scale = flow.scale
     y, period = np.array(y_guess, dtype=float), float(period_guess)
+    jac: np.ndarray | None = None
+    before, last, delta = math.inf, np.zeros(0), np.zeros(0)
     for _ in range(_MAX_NEWTON):
         try:
-            end, phi = flow.variational(y, period)
+            fresh = jac is None
+            if fresh:
+                end, phi = flow.variational(y, period)
+            else:
+                end = flow.end(y, period)
+            value, turns = flow.winding(y, end)
+            norm = float(np.abs(value).max())
+            if not fresh and (norm < CHORD_POLISH * tolerance or norm > CHORD_RATE * before):
+                end, phi = flow.variational(y, period)  # Φ at this iterate
+                value, turns = flow.winding(y, end)
+                norm, fresh = float(np.abs(value).max()), True
         except FloatingPointError:
             return None
-        value, turns = flow.winding(y, end)
-        norm = float(np.abs(value).max())
-        if norm < tolerance:
+        if norm < tolerance and fresh:
             break
-        scaled = (phi - np.eye(width)) * scale[None, :] / scale[:, None]
-        jac = scaled[:, free]
-        if autonomous:
-            jac = np.column_stack([jac, flow.field(end) / scale])
+        if fresh:
+            jac = _newton_matrix(flow, phi, end, free, autonomous)
+        else:  # Broyden's update of the kept matrix from the last step
+            assert jac is not None
+            jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
+        before, last = norm, value
         delta = np.linalg.lstsq(jac, -value, rcond=None)[0]
         y = y.copy()
-        y[free] += delta[: len(free)] * scale[free]
+        y[free] += delta[: len(free)] * flow.scale[free]
         if autonomous:
             period += float(delta[-1])
         if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(y))):
@@ -218,6 +247,19 @@ def shoot_orbit(
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
     label = floquet_label(multipliers, autonomous)
     return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous)
+
+
+def _newton_matrix(
+    flow: OrbitFlow, phi: np.ndarray, end: np.ndarray, free: np.ndarray, autonomous: bool
+) -> np.ndarray:
+    """The scaled Jacobian of the shooting residual in the free components of y₀ (and T,
+    for an autonomous orbit): [S⁻¹(Φ − I)S, F(y(T))/s]."""
+    scale = flow.scale
+    scaled = (phi - np.eye(len(scale))) * scale[None, :] / scale[:, None]
+    jac = scaled[:, free]
+    if autonomous:
+        jac = np.column_stack([jac, flow.field(end) / scale])
+    return jac
 
 
 @dataclass(frozen=True, eq=False)
