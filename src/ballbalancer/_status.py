@@ -83,12 +83,15 @@ class IntegratorStatus(_Code):
     BLOW_UP = 4
     SINGULAR_MASS_MATRIX = 5
     CONTACT_FAILED = 6
+    INTERRUPTED = 7
 
     @property
     def result(self) -> RESULTS:
         """The user-facing status of a run that ended so."""
         if self in (IntegratorStatus.REACHED_END, IntegratorStatus.SETTLED):
             return RESULTS.successful
+        if self == IntegratorStatus.INTERRUPTED:
+            return RESULTS.interrupted
         if self == IntegratorStatus.BLOW_UP:
             return RESULTS.blow_up
         if self == IntegratorStatus.SINGULAR_MASS_MATRIX:
@@ -126,6 +129,7 @@ _MEANINGS: dict[str, dict[str, str]] = {
             "the solution left its bounds (|x|, |y|, |z| > 1000 L, |γ| > π/2, or not finite)"
         ),
         "SINGULAR_MASS_MATRIX": "the mass matrix is not positive definite",
+        "INTERRUPTED": "interrupted by the user (Ctrl-C)",
         "CONTACT_FAILED": (
             "a ball contact problem (a linear complementarity problem) had no solution, or "
             "a sequence of impacts did not end"

@@ -5,17 +5,22 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from ..case import CaseError
+from .._status import RESULTS
+from ..case import Case, CaseError
 from ._common import (
+    EXIT_INTERRUPTED,
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
@@ -33,7 +38,7 @@ from ._estimate import announce, check_fits
 from ._values import parse_initial, parse_ramp
 
 if TYPE_CHECKING:
-    from ..transient import Trajectory
+    from ..transient import IntegratorOptions, SpeedProfile, Trajectory
 
 __all__ = ["simulate", "trajectory_table"]
 
@@ -117,18 +122,30 @@ def simulate(
         bool,
         typer.Option("--allow-long", help="Run even if it is estimated to take over an hour."),
     ] = False,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            help="Finish the interrupted run in --out: give the command of that run again.",
+        ),
+    ] = False,
     units: SpeedUnitsOption = None,
 ) -> None:
     """Integrate the full nonlinear equations of motion (transient or run-up).  A run
     longer than 1 s of simulated time is first timed on a short probe: an estimate over
-    10 s is shown, one over an hour is refused without --allow-long."""
+    10 s is shown, one over an hour is refused without --allow-long.  A run of a few
+    seconds or more shows its progress; Ctrl-C stops it, keeping in --out what it reached,
+    and --resume finishes it."""
     from ..analysis import has_contact
-    from ..transient import IntegratorOptions, estimate_run, refine_outcome, simulate_until_settled
-    from ..transient import simulate as run_simulation
+    from ..transient import IntegratorOptions, SpeedProfile, read_run, refine_outcome, resume_run
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
     check_output_file(out, "--out")
+    if resume and (out is None or not out.is_file()):
+        fail(f"--resume: give the --out file of the interrupted run (--out {out}: no such file)")
+    if resume and until_settled is not None:
+        fail("--resume: an --until-settled run is not resumed; run it again")
     try:
         values = parse_initial(initial or [])
         profile = parse_ramp(ramp) if ramp is not None else None
@@ -137,31 +154,25 @@ def simulate(
         if has_contact(loaded):
             task = "drive+contact" if loaded.motor else "contact"
         with first_use(loaded, task):
-            span = t_end if until_settled is None else max(t_end, until_settled)
-            if span > 1.0:
-                cost = estimate_run(
-                    loaded, span, initial=values, profile=profile, samples=samples, options=options
-                )
-                check_fits("--t-end", cost.wall_time, allow_long, memory=cost.memory)
-                announce(f"simulate over {span:g} s", cost.wall_time)
-            if until_settled is None:
-                run = run_simulation(
-                    loaded, t_end, initial=values, profile=profile, samples=samples, options=options
-                )
+            if resume:
+                assert out is not None
+                speeds = profile or SpeedProfile.constant(loaded.operation.speed)
+                partial = read_run(out, loaded, speeds, options)
+                with run_bar(t_end, float(partial.times[-1])) as progress:
+                    run = resume_run(partial, t_end, samples=samples, progress=progress)
             else:
-                run = simulate_until_settled(
-                    loaded,
-                    t_end,
-                    until_settled,
-                    initial=values,
-                    profile=profile,
-                    samples=samples,
-                    options=options,
+                run = _run(
+                    loaded, t_end, values, profile, samples, options, until_settled, allow_long
                 )
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    except KeyboardInterrupt:  # outside the compiled integrator: nothing to keep
+        Console(stderr=True).print("interrupted: nothing kept")
+        raise typer.Exit(code=EXIT_INTERRUPTED) from None
     refined = ("periodic", "not_settled") if lyapunov else ("periodic",)
-    if run.outcome is not None and run.outcome.kind in refined:  # Floquet multipliers, or λ₁
+    if (
+        run.status.success and run.outcome is not None and run.outcome.kind in refined
+    ):  # Floquet multipliers, or λ₁
         run = dataclasses.replace(run, outcome=refine_outcome(run))
     if out is not None:
         try:
@@ -174,5 +185,93 @@ def simulate(
         wide_console().print(trajectory_table(run, shown))
         if out is not None:
             Console().print(f"wrote {out}")
+    if run.status is RESULTS.interrupted:
+        hint = (
+            f"the same command with --resume finishes it from t = {run.times[-1]:.6g} s"
+            if out is not None
+            else "nothing written: give --out to keep an interrupted run and resume it"
+        )
+        Console(stderr=True).print(f"interrupted at t = {run.t_final:.6g} s: {hint}")
+        raise typer.Exit(code=EXIT_INTERRUPTED)
     if not run.status.success:
         raise typer.Exit(code=1)
+
+
+def _run(
+    case: Case,
+    t_end: float,
+    initial: dict[str, Any],
+    profile: SpeedProfile | None,
+    samples: int,
+    options: IntegratorOptions,
+    until_settled: float | None,
+    allow_long: bool,
+) -> Trajectory:
+    """The run, after its estimate (refused over an hour unless ``allow_long``), with a
+    progress bar where it takes a few seconds."""
+    from ..transient import estimate_run, simulate, simulate_until_settled
+
+    span = t_end if until_settled is None else max(t_end, until_settled)
+    wall = 0.0
+    if span > 1.0:
+        cost = estimate_run(
+            case, span, initial=initial, profile=profile, samples=samples, options=options
+        )
+        check_fits("--t-end", cost.wall_time, allow_long, memory=cost.memory)
+        announce(f"simulate over {span:g} s", cost.wall_time)
+        wall = cost.wall_time
+    if until_settled is not None:  # pieces from t = 0 each: no one bar; Ctrl-C keeps nothing
+        return simulate_until_settled(
+            case,
+            t_end,
+            until_settled,
+            initial=initial,
+            profile=profile,
+            samples=samples,
+            options=options,
+        )
+    if wall < _BAR_FROM:
+        return simulate(
+            case,
+            t_end,
+            initial=initial,
+            profile=profile,
+            samples=samples,
+            options=options,
+            progress=_ignore,
+        )
+    with run_bar(t_end) as progress:
+        return simulate(
+            case,
+            t_end,
+            initial=initial,
+            profile=profile,
+            samples=samples,
+            options=options,
+            progress=progress,
+        )
+
+
+#: Estimated seconds from which a run shows a progress bar.
+_BAR_FROM = 2.0
+
+
+def _ignore(t: float) -> None:
+    """No progress shown, but a Ctrl-C still keeps what was computed."""
+
+
+@contextmanager
+def run_bar(t_end: float, start: float = 0.0) -> Iterator[Callable[[float], None]]:
+    """A progress bar on stderr in simulated time; yields the callback that moves it."""
+    bar = Progress(
+        TextColumn("simulate"),
+        BarColumn(),
+        TextColumn("t = {task.completed:.4g} of {task.total:.4g} s"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    )
+    task = bar.add_task("run", total=t_end)
+    bar.update(task, completed=start)
+    with bar:
+        yield lambda t: bar.update(task, completed=t)

@@ -31,3 +31,5 @@ from ._model import Trace as Trace
 from ._model import compile_model as compile_model
 from ._model import compile_task as compile_task
 from ._model import first_use_notice as first_use_notice
+from ._watch import CHECK_EVERY as CHECK_EVERY
+from ._watch import watching as watching

@@ -8,7 +8,9 @@ interpolant — so it takes the same steps and gives the same answer as
 ``scipy.integrate.solve_ivp(method="DOP853")`` (tested), while running inside numba with the
 compiled right-hand side (:mod:`._dynamics`).  Added: a piecewise-linear speed profile ω(t)
 (ω̇ enters the Euler terms; profile breakpoints are step boundaries), a settle event,
-blow-up detection.  Outcomes are :class:`~ballbalancer._status.IntegratorStatus`.
+blow-up detection, and every :data:`._watch.CHECK_EVERY` steps a call to Python for
+progress and Ctrl-C (:mod:`._watch`).  Outcomes are
+:class:`~ballbalancer._status.IntegratorStatus`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import math
 from pathlib import Path
 from types import ModuleType
 
+import numba
 import numpy as np
 
 from .._status import IntegratorStatus
@@ -36,6 +39,7 @@ from ._dynamics import motor_rhs, new_workspace, rhs
 from ._integration import Integration
 from ._jit import jit
 from ._kernels import drive_torque
+from ._watch import CHECK_EVERY, watch_hook
 
 __all__ = [
     "N_STAGES",
@@ -328,6 +332,14 @@ def error_norm(stages, y, y_new, h_abs, steps, scale, err5, err3, first, last):
     return h_abs * norm5 / np.sqrt(total)
 
 
+@jit(internal=True, gil=True)
+def _stop_requested(t):
+    """:func:`._watch.watch_hook` at time ``t``, in object mode: True to stop the run."""
+    with numba.objmode(stop="boolean"):
+        stop = watch_hook(t)
+    return stop
+
+
 @jit
 def integrate(
     kernels, y, t0, t_end, t_eval, p, profile, steps, settle, out_y, step_times, drive, contact
@@ -483,6 +495,9 @@ def integrate(
             if not abs(y[i]) <= settle.blow_up[i]:  # also catches NaN
                 status = IntegratorStatus.BLOW_UP
                 return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
+        if accepted % CHECK_EVERY == 0 and _stop_requested(t):  # progress, Ctrl-C (._watch)
+            status = IntegratorStatus.INTERRUPTED
+            return Integration(status, t, sample, nfev, accepted, rejected, settle_time)
         if t >= segment_end and t < t_end:
             segment_end = _segment_end(profile, t, t_end)
         if _settled(y, settle.rate_tol):

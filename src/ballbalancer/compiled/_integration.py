@@ -116,10 +116,10 @@ class Integration(NamedTuple):
 
 
 class Run(NamedTuple):
-    """What :meth:`~ballbalancer.compiled.CompiledModel.integrate` integrates: from (0, y)
-    to t_end, samples at t_eval, parameters p, the speed profile and the controls; with a
-    ``drive`` the speed is not imposed: y is (q, φ, q̇, ω) and the profile only gives ω(0);
-    with a ``contact`` set the balls touch (:mod:`._contact`)."""
+    """What :meth:`~ballbalancer.compiled.CompiledModel.integrate` integrates: from (t0, y)
+    to t_end, samples at t_eval, parameters p, the speed profile (of absolute time) and the
+    controls; with a ``drive`` the speed is not imposed: y is (q, φ, q̇, ω) and the profile
+    only gives ω(0); with a ``contact`` set the balls touch (:mod:`._contact`)."""
 
     y: np.ndarray
     t_end: float
@@ -130,3 +130,4 @@ class Run(NamedTuple):
     settle: SettleControl
     drive: MotorDrive | None = None
     contact: ContactSet | None = None
+    t0: float = 0.0

@@ -54,19 +54,23 @@ def clear_numba_cache() -> int:
     return removed
 
 
-def jit(function: F | None = None, *, inline: bool = False, internal: bool = False) -> Any:
+def jit(
+    function: F | None = None, *, inline: bool = False, internal: bool = False, gil: bool = False
+) -> Any:
     """Compile ``function`` with numba (nopython, cached, releasing the GIL).
 
     ``inline`` inlines it into its callers at numba's IR level.  ``internal`` marks a
     function called only from compiled code: numba builds no CPython wrapper for it (less
-    to compile on first use), and calling it from Python raises numba's error.
+    to compile on first use), and calling it from Python raises numba's error.  ``gil``
+    keeps the GIL: for a function whose body is an object-mode block (which takes the GIL
+    itself; numba warns where such a block sits in a ``nogil`` function).
     """
 
     def decorate(func: F) -> Any:
         with _cache_folder():
             return numba.njit(
                 cache=True,
-                nogil=True,
+                nogil=not gil,
                 inline="always" if inline else "never",
                 no_cpython_wrapper=internal,
             )(func)

@@ -9,10 +9,11 @@ exact compiled Jacobian as the stiff fallback.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..analysis import (
     sample_probe,
 )
 from ..case import PARAMETERS, Case
-from ..compiled import Run, SpeedTable, compile_model
+from ..compiled import Run, SpeedTable, compile_model, watching
 from ._compliant import compliant_contact, is_compliant
 from ._drive import simulate_driven
 from ._implicit import radau
@@ -50,8 +51,11 @@ def simulate(
     t_eval: np.ndarray | None = None,
     samples: int = 1001,
     options: IntegratorOptions | None = None,
+    start: float = 0.0,
+    progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
-    """Integrate the full nonlinear equations of motion from ``initial`` to ``t_end``.
+    """Integrate the full nonlinear equations of motion from ``initial`` at ``start`` to
+    ``t_end``.
 
     Parameters
     ----------
@@ -68,6 +72,16 @@ def simulate(
         integrator's dense output.
     options
         :class:`IntegratorOptions`.
+    start
+        The time (s) of ``initial``, 0 ≤ start < t_end: the profile is in absolute time,
+        and only the output times after ``start`` are sampled (a resumed run:
+        :func:`~ballbalancer.transient.resume_run`).  Not for a motor-driven case.
+    progress
+        Called with the time reached every :data:`~ballbalancer.compiled.CHECK_EVERY`
+        steps of the compiled integrator.  With it, a Ctrl-C ends the run with status
+        ``interrupted`` and the samples reached; without it, a Ctrl-C raises
+        ``KeyboardInterrupt`` as usual.  (SciPy's Radau, the stiff path, reports no
+        progress and is interrupted by ``KeyboardInterrupt`` alone.)
 
     Returns
     -------
@@ -81,13 +95,17 @@ def simulate(
     >>> run.status.name, run.states.shape
     ('successful', (5, 14))
     """
+    watch = contextlib.nullcontext() if progress is None else watching(progress)
     if case.motor is not None:  # the spin is free: its speed is computed, not imposed
         if profile is not None:
             raise ValueError("profile: a motor drives this case ([drive] type = 'motor')")
+        if start != 0.0:
+            raise ValueError(f"start = {start!r} s: a motor-driven run starts at t = 0")
         options = options or IntegratorOptions()
-        return simulate_driven(
-            case, t_end, initial=initial, t_eval=t_eval, samples=samples, options=options
-        )
+        with watch:
+            return simulate_driven(
+                case, t_end, initial=initial, t_eval=t_eval, samples=samples, options=options
+            )
     options = options or IntegratorOptions()
     friction = case if has_friction(case) else None
     touching = has_contact(case)
@@ -99,6 +117,12 @@ def simulate(
         options = dataclasses.replace(options, method="radau")
     profile = profile or SpeedProfile.constant(case.operation.speed)
     t_eval = sample_times(t_end, t_eval, samples)
+    if not (math.isfinite(start) and 0.0 <= start < t_end):
+        raise ValueError(f"start = {start!r} s: must be a time >= 0 and < t_end = {t_end!r} s")
+    if start > 0.0:
+        t_eval = np.ascontiguousarray(t_eval[t_eval > start])
+        if not len(t_eval):
+            raise ValueError(f"t_eval: no output time after start = {start!r} s")
     y0 = initial_vector(case, initial)
     started = time.perf_counter()
     model = compile_model(case.layout)
@@ -120,8 +144,9 @@ def simulate(
     part = _Part("dop853", IntegratorStatus.REACHED_END, 0.0, 0, 0, 0, 0, -1.0)
     if options.method in ("auto", "dop853"):
         controls = integrator_controls(case, options, scale)
-        run = Run(y, float(t_end), t_eval, params, table, *controls, None, contact)
-        done = model.integrate(run, out, step_times)
+        run = Run(y, float(t_end), t_eval, params, table, *controls, None, contact, start)
+        with watch:
+            done = model.integrate(run, out, step_times)
         part = _Part(
             "dop853",
             done.status,
@@ -133,17 +158,19 @@ def simulate(
             done.settle_time,
         )
     status, message = part.status.result, part.status.message
-    if options.method == "radau" or (options.method == "auto" and part.status.stiff):
-        method, start = ("radau", 0.0) if options.method == "radau" else ("dop853+radau", part.t)
+    if part.status == IntegratorStatus.INTERRUPTED:
+        message = f"interrupted at t = {part.t:.6g} s of {t_end:.6g} s"
+    elif options.method == "radau" or (options.method == "auto" and part.status.stiff):
+        method, begin = ("radau", start) if options.method == "radau" else ("dop853+radau", part.t)
         y_start = y0 if options.method == "radau" else y
-        remaining = t_eval[t_eval > start] if start > 0 else t_eval
+        remaining = t_eval[t_eval > begin] if begin > 0 else t_eval
         implicit = radau(
             model,
             params,
             profile,
             phase,
             y_start,
-            (start, float(t_end)),
+            (begin, float(t_end)),
             remaining,
             options.rtol,
             atol,
@@ -161,7 +188,7 @@ def simulate(
             message = implicit.message
         if implicit.success and part.status.stiff:
             message = (
-                f"DOP853 stopped at t = {start:.6g} s ({part.status.message}); Radau went on "
+                f"DOP853 stopped at t = {begin:.6g} s ({part.status.message}); Radau went on "
                 "to t_end"
             )
         part = part._replace(

@@ -324,6 +324,8 @@ class Trajectory(ReadOnlyArrays):
         attrs |= {
             "units": "SI (kg, m, s, rad, N); case attributes in SI",
             "speed_profile": self.describe_drive(),
+            "profile_times": np.asarray(self.profile.times, dtype=float),
+            "profile_speeds": np.asarray(self.profile.speeds, dtype=float),
             "method": self.method,
             "rtol": self.options.rtol,
             "atol_scale": self.options.atol_scale,
@@ -331,6 +333,8 @@ class Trajectory(ReadOnlyArrays):
             "settle_hold": self.options.settle_hold,
             "status": self.status.name,
             "message": self.message,
+            "t_final": self.t_final,
+            "wall_time": self.wall_time,
             "settle_time": self.settle_time,
             "nfev": self.nfev,
             "n_steps": self.n_steps,
