@@ -15,8 +15,8 @@ Baseline: sympy
 residual φ_T(y₀) − y₀ with x_c(y₀) fixed, from the collocation orbit of the same speed
 perturbed by 1e-3 in one ball angle; then the monodromy by central differences of the flow.
 Goal (issue 13): one orbit with its multipliers ≤ 50 ms warm; a 200-point branch ≤ 5 s.
-Not met: the flow is stiff (|λ| up to 712/s on this cycle of 1 rad/s), DOP853 steps near
-its stability boundary, and one monodromy matrix over the 6 s period takes ~55 ms here
+Not met: one monodromy matrix over the 6 s period takes ~55 ms here (1240 DOP853 steps at
+rtol 1e-10, bound by accuracy: SciPy's Radau IIA needs 3950), and an orbit needs two
 (``transient/_orbit.py`` has the arithmetic).
 
 Run:  python benchmarks/bench_cycles.py

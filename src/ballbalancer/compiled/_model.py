@@ -45,7 +45,7 @@ from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
 from ._sources import part_source, source_ready
 from ._warmups import WARM_UPS
-from ._watch import catching_interrupts, watched
+from ._watch import catching_interrupts
 
 __all__ = ["TASKS", "CompiledModel", "compile_model", "compile_task", "first_use_notice"]
 
@@ -353,11 +353,8 @@ class CompiledModel:
         return out
 
     def integrate(self, run: Run, out: np.ndarray, step_times: np.ndarray) -> Integration:
-        """DOP853 over ``run`` (:func:`._dop853.integrate`): ``run.y`` is updated in place to
-        the state reached, ``out`` (samples at ``run.t_eval``) and ``step_times`` filled.
-        A Ctrl-C stops the run within :data:`._watch.CHECK_EVERY` steps: inside
-        :func:`~._watch.watching` it returns ``IntegratorStatus.INTERRUPTED`` (or the
-        finished run, where it ended first), elsewhere it raises ``KeyboardInterrupt``."""
+        """DOP853 over ``run`` (:func:`._dop853.integrate`, Ctrl-C: :mod:`._watch`): ``run.y``
+        is updated to the state reached, ``out`` (samples at ``run.t_eval``), ``step_times``."""
         task = "simulate" if run.drive is None else "drive"
         if run.contact is not None:
             task = "contact" if run.drive is None else "drive+contact"
@@ -366,7 +363,7 @@ class CompiledModel:
         t_span = float(run.t0), float(run.t_end)
         drive = None if run.drive is None else _typed(run.drive)
         contact = None if run.contact is None else _typed(run.contact)
-        with catching_interrupts() as interrupted:
+        with catching_interrupts():
             result = _dop853.integrate(
                 kernels,
                 run.y,
@@ -379,11 +376,7 @@ class CompiledModel:
                 drive,
                 contact,
             )
-            came = interrupted()
-        done = Integration(*result)
-        if came and not watched():  # (a run that ended before the next check, too)
-            raise KeyboardInterrupt
-        return done
+        return Integration(*result)
 
     def variational_flow(
         self,

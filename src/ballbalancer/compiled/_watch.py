@@ -9,7 +9,7 @@ integrator to stop, and it returns the state and the samples reached with
 ``IntegratorStatus.INTERRUPTED``.
 
 Inside :func:`watching` (a progress callback given) the caller receives that status and
-keeps what was computed; elsewhere :meth:`CompiledModel.integrate` raises
+keeps what was computed; elsewhere :func:`catching_interrupts` raises
 ``KeyboardInterrupt``, so plain Python code is interrupted as usual, only sooner than at
 the end of the compiled call.  Only Python's default SIGINT handler, in the main thread,
 is replaced (a Dask worker that ignores SIGINT, or an application's own handler, is left
@@ -68,10 +68,12 @@ def _note(signum: int, frame: FrameType | None) -> None:  # noqa: ARG001 - signa
 
 
 @contextmanager
-def catching_interrupts() -> Iterator[Callable[[], bool]]:
-    """Around one compiled call: a Ctrl-C is noted, not raised; yields a function that
-    says whether one came.  On leaving, the default handler is back and a progress
-    callback's exception is raised."""
+def catching_interrupts() -> Iterator[None]:
+    """Around one compiled call: a Ctrl-C is noted, not raised, and stops the run at the
+    next check (``IntegratorStatus.INTERRUPTED``).  On leaving, the default handler is
+    back; a progress callback's exception is raised, and so is ``KeyboardInterrupt`` if a
+    Ctrl-C came and nobody is :func:`watching` (also where the run ended before the next
+    check: inside :func:`watching` that run is simply finished)."""
     ours = (
         threading.current_thread() is threading.main_thread()
         and signal.getsignal(signal.SIGINT) is signal.default_int_handler
@@ -81,10 +83,12 @@ def catching_interrupts() -> Iterator[Callable[[], bool]]:
     if ours:
         signal.signal(signal.SIGINT, _note)
     try:
-        yield lambda: _pending[0]
+        yield
     finally:
         if ours:
             signal.signal(signal.SIGINT, signal.default_int_handler)
-        _pending[0] = False
+        came, _pending[0] = _pending[0], False
         if _failures:
             raise _failures.pop()
+        if came and not watched():
+            raise KeyboardInterrupt

@@ -19,11 +19,13 @@ then the Floquet multipliers; one of them is 1 for an autonomous orbit (the flow
 it).  Stable: every other multiplier inside the unit circle (all of them, for a forced
 orbit).
 
-The floor of the cost: the flow is stiff (on the reference rotor's Hopf cycle the state
-matrix has |λ| up to 712/s against the cycle's 1 rad/s), so DOP853's steps are held near
-its stability boundary, |hλ| ≈ 3, whatever the tolerance: about 1200 steps for 6 s, and
-Φ(T) at ~40 µs a step.  An orbit takes at least two such flows (the first Jacobian, and
-Φ(T) at the orbit).
+The floor of the cost, on the reference rotor's Hopf cycle (T = 6.05 s; the state matrix
+has |λ| up to 712/s against the cycle's 1 rad/s): DOP853 takes about 1240 steps for the
+period at rtol 1e-10 and 700 at 1e-8, where SciPy's Radau IIA (order 5) takes 3950 and
+1250, so the period is bound by accuracy, not by stiffness alone, and an implicit method
+would not shorten it.  Φ(T) costs ~40 µs a step (the exact linearisation at each of 12
+stages), and an orbit takes at least two such flows: the first Jacobian, and Φ(T) at the
+orbit.
 """
 
 from __future__ import annotations
