@@ -107,3 +107,38 @@ def test_until_settled_needs_a_limit_past_t_end() -> None:
     )
     assert result.exit_code == 2 and "until-settled limit = 1.0 s" in result.stderr
     assert "Traceback" not in result.output
+
+
+def test_a_motor_run_ending_on_a_limit_cycle_is_periodic_with_its_multipliers() -> None:
+    """The reference rotor driven by a DC motor of free speed 95 rad/s, below its Hopf point
+    (99.9 rad/s): the balanced state is unstable there, and the run ends on a limit cycle of
+    z = (q, q̇, ω) where both balls circulate once a period against the rotor and the speed
+    swings between 83 and 89 rad/s.  The verdict is periodic (from the run's Poincaré
+    returns); refined by Newton on differences of the driven flow, the period agrees with
+    the returns' to 1e-5 and one period from the orbit's state comes back to it to 1e-9 of
+    the scales; the orbit is stable, the trivial multiplier 1 to 1e-5 and the others below
+    1e-3; each ball drifts −2π/T."""
+    from ballbalancer import Case
+    from ballbalancer.transient import refine_outcome
+    from ballbalancer.transient._driven import driven_flow, driven_scales, driven_state
+
+    data = reference_case().to_dict()
+    data["drive"] = {"type": "motor", "torque_at_zero_speed": 0.095, "torque_slope": 1e-3,
+                     "inertia": 1e-3, "start_speed": 95.0}  # fmt: skip
+    case = Case.from_dict(data)
+    run = simulate(case, 300.0, initial={"beta": [0.3, 2.0]}, samples=3001)
+    assert run.outcome is not None and run.outcome.kind == "periodic", run.outcome
+    assert "swings between" in run.outcome.message
+    refined = refine_outcome(run)
+    assert refined is not None and refined.stability == "stable"
+    period = refined.period
+    assert 29.0 < period < 31.0 and period == pytest.approx(run.outcome.period, rel=1e-5)
+    modulus = np.abs(refined.multipliers)
+    assert np.abs(refined.multipliers - 1).min() < 1e-5 and np.sort(modulus)[-2] < 1e-3
+    np.testing.assert_allclose(refined.ball_drift_rates, -2 * np.pi / period, rtol=1e-9)
+    z = np.array(refined.state)
+    lap = driven_state(driven_flow(case, run.options)(z, period, 2))
+    gap = lap - z
+    gap[5:7] -= 2 * np.pi * np.round(gap[5:7] / (2 * np.pi))
+    assert np.abs(gap / driven_scales(case, float(z[-1]))).max() < 1e-9
+    assert refined.to_dict()["floquet_multipliers"]

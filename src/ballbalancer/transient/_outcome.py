@@ -26,6 +26,15 @@ from .._results import ReadOnlyArrays
 from ..analysis import classify, contact_state_at, has_contact, has_friction, scales_of
 from ..case import PARAMETERS, Case
 from ..compiled import compile_model
+from ._driven import (
+    DRIVEN_CIRCLE,
+    driven_flow,
+    driven_label,
+    driven_measures,
+    driven_orbit,
+    driven_scales,
+    driven_state,
+)
 from ._lyapunov import largest_lyapunov
 from ._orbit import OrbitMeasures, PeriodicOrbit, measure_orbit, section_returns, shoot_orbit
 from ._profile import SpeedProfile
@@ -153,22 +162,12 @@ def _periodic(run: Trajectory) -> Outcome | None:
     if len(rough) < 4:
         return None
     estimate = float(np.diff([t for t, _ in rough]).mean())
-    from ._simulate import simulate  # a probe run from where this one ended
-
     speed = float(run.omega[-1])
-    probe = simulate(
-        case,
-        5 * estimate,
-        initial=np.array(run.final_state),
-        profile=SpeedProfile.constant(speed),
-        samples=2001,
-        options=run.options,
-    )
-    returns = section_returns(probe.times, probe.states)
+    probe, returns = _probe_returns(run, 5 * estimate)
     if not probe.status.success or len(returns) < 4:
         return None
     size = case.layout.size
-    scale = state_scales(case, speed)
+    scale = driven_scales(case, speed) if run.driven else state_scales(case, speed)
     times = np.array([t for t, _ in returns[-4:]])
     states = [y for _, y in returns[-4:]]
     periods = np.diff(times)
@@ -181,7 +180,32 @@ def _periodic(run: Trajectory) -> Outcome | None:
         return None
     period = float(periods.mean())
     message = f"on a periodic orbit of period {period:.6g} s (Poincaré returns repeat)"
+    if run.driven:
+        low, high = float(probe.omega.min()), float(probe.omega.max())
+        message += f"; the motor's speed swings between {low:.6g} and {high:.6g} rad/s"
     return Outcome("periodic", message, state=states[-1], period=period)
+
+
+def _probe_returns(
+    run: Trajectory, duration: float
+) -> tuple[Trajectory, list[tuple[float, np.ndarray]]]:
+    """A probe run of ``duration`` s from where ``run`` ended, at its final speed (or driven
+    by its motor), and its returns to the section x_c = mean: states y, or z = (y, ω) for
+    a motor-driven run (:mod:`._driven`)."""
+    if run.driven:
+        probe = driven_flow(run.case, run.options)(driven_state(run), duration, 2001)
+        return probe, section_returns(probe.times, np.column_stack([probe.states, probe.omega]))
+    from ._simulate import simulate
+
+    probe = simulate(
+        run.case,
+        duration,
+        initial=np.array(run.final_state),
+        profile=SpeedProfile.constant(float(run.omega[-1])),
+        samples=2001,
+        options=run.options,
+    )
+    return probe, section_returns(probe.times, probe.states)
 
 
 def _forced(run: Trajectory) -> Outcome | None:
@@ -229,12 +253,12 @@ def _forced(run: Trajectory) -> Outcome | None:
 
 
 def _autonomous(run: Trajectory) -> bool:
-    """Whether the periodic and Lyapunov verdicts apply (not yet for time-periodic
-    layouts, motors, contact or friction: their flows are not autonomous at constant
-    speed, or are event-driven or stiff)."""
+    """Whether the periodic and Lyapunov verdicts apply: at a constant final speed, or
+    driven by a motor (z = (q, q̇, ω) is then autonomous, :mod:`._driven`); not yet for
+    time-periodic layouts (:func:`_forced` has their periodic steady states), contact or
+    friction (event-driven or stiff flows)."""
     case = run.case
-    odd = case.layout.periodic or run.driven or has_contact(case) or has_friction(case)
-    return not odd
+    return not (case.layout.periodic or has_contact(case) or has_friction(case))
 
 
 #: Benettin's intervals (s) and their number for the Lyapunov verdict: 1000 s in all, so
@@ -254,6 +278,8 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         return _motion(run, outcome) if moving else outcome
     if outcome is None or outcome.kind != "periodic" or outcome.state is None:
         return outcome
+    if run.driven:
+        return _refined_driven(run, outcome)
     case = run.case.at_speed(float(run.omega[-1]))
     orbit = shoot_orbit(case, np.array(outcome.state), outcome.period)
     if orbit is None:
@@ -270,6 +296,37 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
     )
     return periodic_outcome(
         orbit, measure_orbit(case, orbit.state, orbit.period, orbit.turns), message
+    )
+
+
+def _refined_driven(run: Trajectory, outcome: Outcome) -> Outcome:
+    """A motor-driven run's periodic outcome with the orbit's Floquet multipliers (central
+    differences of the driven flow, :func:`._driven.driven_multipliers`) and measures."""
+    assert outcome.state is not None
+    try:
+        orbit = driven_orbit(run.case, np.array(outcome.state), outcome.period, run.options)
+        measures, (low, high) = driven_measures(run.case, orbit.state, orbit.period, run.options)
+    except FloatingPointError as exc:
+        return replace(outcome, message=f"{outcome.message}; no Floquet multipliers ({exc})")
+    label = driven_label(orbit.multipliers)
+    others = np.delete(orbit.multipliers, np.argmin(np.abs(orbit.multipliers - 1.0)))
+    message = (
+        f"on a {label} periodic orbit of period {orbit.period:.8g} s, driven by the motor "
+        f"between {low:.6g} and {high:.6g} rad/s (Newton on differences of the flow, "
+        f"closing to {orbit.closure:.1e}; largest nontrivial Floquet multiplier "
+        f"{np.abs(others).max(initial=0.0):.4g}, to ±{DRIVEN_CIRCLE:g})"
+    )
+    return replace(
+        outcome,
+        message=message,
+        stability=label,
+        state=orbit.state,
+        period=orbit.period,
+        multipliers=orbit.multipliers,
+        max_whirl=measures.max_whirl,
+        mean_whirl=measures.mean_whirl,
+        max_tilt=measures.max_tilt,
+        ball_drift_rates=measures.ball_drift_rates,
     )
 
 
@@ -291,24 +348,30 @@ def periodic_outcome(orbit: PeriodicOrbit, measures: OrbitMeasures, message: str
 
 def _motion(run: Trajectory, outcome: Outcome) -> Outcome:
     """The verdict of a run still moving, from its largest Lyapunov exponent over
-    :data:`LYAPUNOV_COUNT` × :data:`LYAPUNOV_INTERVAL` s at the final speed."""
+    :data:`LYAPUNOV_COUNT` × :data:`LYAPUNOV_INTERVAL` s at the final speed (of z =
+    (q, q̇, ω) for a motor-driven run)."""
     from ._simulate import simulate
 
     speed = float(run.omega[-1])
     profile = SpeedProfile.constant(speed)
     options = replace(run.options, stop_on_settle=False)
+    driven = driven_flow(run.case, options)
 
     def flow(y: np.ndarray, interval: float) -> np.ndarray:
-        piece = simulate(run.case, interval, initial=y, profile=profile, samples=2, options=options)
+        if run.driven:
+            piece = driven(y, interval, 2)
+        else:
+            piece = simulate(
+                run.case, interval, initial=y, profile=profile, samples=2, options=options
+            )
         if not piece.status.success:
             raise FloatingPointError(piece.message)
-        return np.array(piece.final_state)
+        return driven_state(piece) if run.driven else np.array(piece.final_state)
 
-    scale = state_scales(run.case, speed)
+    scale = driven_scales(run.case, speed) if run.driven else state_scales(run.case, speed)
+    start = driven_state(run) if run.driven else np.array(run.final_state)
     try:
-        found = largest_lyapunov(
-            flow, np.array(run.final_state), scale, LYAPUNOV_INTERVAL, LYAPUNOV_COUNT
-        )
+        found = largest_lyapunov(flow, start, scale, LYAPUNOV_INTERVAL, LYAPUNOV_COUNT)
     except FloatingPointError as exc:
         return replace(outcome, message=f"{outcome.message}; no Lyapunov estimate ({exc})")
     value, resolution = found.exponent, found.resolution
