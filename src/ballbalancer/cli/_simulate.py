@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -230,17 +231,8 @@ def _run(
             samples=samples,
             options=options,
         )
-    if wall < _BAR_FROM:
-        return simulate(
-            case,
-            t_end,
-            initial=initial,
-            profile=profile,
-            samples=samples,
-            options=options,
-            progress=_ignore,
-        )
-    with run_bar(t_end) as progress:
+    shown = run_bar(t_end) if wall >= _BAR_FROM else contextlib.nullcontext(_ignore)
+    with shown as progress:
         return simulate(
             case,
             t_end,

@@ -78,11 +78,13 @@ def driven_flow(
 
 class DrivenOrbit(NamedTuple):
     """A driven orbit: one state z on it, its period, its Floquet multipliers (largest
-    modulus first) and how closely one period returns to z (scaled)."""
+    modulus first), their ``stability`` (:func:`driven_label`) and how closely one period
+    returns to z (scaled)."""
 
     state: np.ndarray
     period: float
     multipliers: np.ndarray
+    stability: str
     closure: float
 
 
@@ -110,7 +112,8 @@ def driven_orbit(
     monodromy = _monodromy(case, flow, z, period, scale)
     multipliers = np.linalg.eigvals(monodromy)
     closure = float(np.abs(_wrapped(case, flow(z, period) - z) / scale).max())
-    return DrivenOrbit(z, period, multipliers[np.argsort(-np.abs(multipliers))], closure)
+    multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+    return DrivenOrbit(z, period, multipliers, driven_label(multipliers), closure)
 
 
 def _checked(flow: Callable[[np.ndarray, float, int], Trajectory]) -> Callable[..., np.ndarray]:

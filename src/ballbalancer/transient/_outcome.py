@@ -28,8 +28,8 @@ from ..case import PARAMETERS, Case
 from ..compiled import compile_model
 from ._driven import (
     DRIVEN_CIRCLE,
+    DrivenOrbit,
     driven_flow,
-    driven_label,
     driven_measures,
     driven_orbit,
     driven_scales,
@@ -300,38 +300,30 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
 
 
 def _refined_driven(run: Trajectory, outcome: Outcome) -> Outcome:
-    """A motor-driven run's periodic outcome with the orbit's Floquet multipliers (central
-    differences of the driven flow, :func:`._driven.driven_multipliers`) and measures."""
+    """A motor-driven run's periodic outcome, refined by Newton with the orbit's Floquet
+    multipliers (central differences of the driven flow, :func:`._driven.driven_orbit`)
+    and measures."""
     assert outcome.state is not None
     try:
         orbit = driven_orbit(run.case, np.array(outcome.state), outcome.period, run.options)
         measures, (low, high) = driven_measures(run.case, orbit.state, orbit.period, run.options)
     except FloatingPointError as exc:
         return replace(outcome, message=f"{outcome.message}; no Floquet multipliers ({exc})")
-    label = driven_label(orbit.multipliers)
     others = np.delete(orbit.multipliers, np.argmin(np.abs(orbit.multipliers - 1.0)))
     message = (
-        f"on a {label} periodic orbit of period {orbit.period:.8g} s, driven by the motor "
-        f"between {low:.6g} and {high:.6g} rad/s (Newton on differences of the flow, "
+        f"on a {orbit.stability} periodic orbit of period {orbit.period:.8g} s, driven by the "
+        f"motor between {low:.6g} and {high:.6g} rad/s (Newton on differences of the flow, "
         f"closing to {orbit.closure:.1e}; largest nontrivial Floquet multiplier "
         f"{np.abs(others).max(initial=0.0):.4g}, to ±{DRIVEN_CIRCLE:g})"
     )
-    return replace(
-        outcome,
-        message=message,
-        stability=label,
-        state=orbit.state,
-        period=orbit.period,
-        multipliers=orbit.multipliers,
-        max_whirl=measures.max_whirl,
-        mean_whirl=measures.mean_whirl,
-        max_tilt=measures.max_tilt,
-        ball_drift_rates=measures.ball_drift_rates,
-    )
+    return periodic_outcome(orbit, measures, message)
 
 
-def periodic_outcome(orbit: PeriodicOrbit, measures: OrbitMeasures, message: str) -> Outcome:
-    """The ``periodic`` outcome of a refined orbit, with its measures over one period."""
+def periodic_outcome(
+    orbit: PeriodicOrbit | DrivenOrbit, measures: OrbitMeasures, message: str
+) -> Outcome:
+    """The ``periodic`` outcome of a refined orbit, with its measures over one period
+    (a motor-driven orbit's state is z = (q, q̇, ω))."""
     return Outcome(
         "periodic",
         message,
