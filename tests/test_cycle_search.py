@@ -181,3 +181,31 @@ def test_the_circulating_branch_loses_stability_at_a_pitchfork(near_hopf) -> Non
     assert kind == "branch-point" and where == pytest.approx(101.07, abs=0.2)
     assert branch.stability[0] == "stable" and branch.stability[-1] == "unstable"
     assert branch.periods[-1] == pytest.approx(2.970683836, rel=1e-9)
+
+
+def test_a_hopf_branch_tending_to_a_homoclinic_orbit_stops_short_of_the_speed() -> None:
+    """The reference rotor's Hopf branch (oscillating balls) tends to a homoclinic orbit:
+    followed for 40 cycles towards 95 rad/s it reaches only 99.7266 rad/s, the period
+    6.03 → 8.58 s, and μ − μ_h = C e^{−λT} fits its last cycles with μ_h = 99.7085 rad/s,
+    λ = 0.93 /s.  Traced to 95 rad/s (as ``cycles_at`` does), it stops within 10 cycles
+    and names μ_h within 0.02 rad/s of that.  Traced to 99.8 rad/s, on the near side of
+    μ_h, it lands there (the test above finds that cycle)."""
+    from ballbalancer.analysis import continuation
+    from ballbalancer.transient import hopf_cycle_branch
+    from ballbalancer.transient._cycle_shooting import shooting_branch
+
+    case = reference_case()
+    hopf = next(b for b in continuation(case, "operation.speed", 90, 110).bifurcations)
+    branch = hopf_cycle_branch(case, "operation.speed", hopf, points=4, first=1e-3, growth=2.0)
+    at = case.with_overrides({"operation.speed": float(branch.values[-1])})
+    before = (branch.states[-2], float(branch.periods[-2]), float(branch.values[-2]))
+    longest = 2 * 2 * np.pi / hopf.frequency
+    for to, reached in ((95.0, False), (99.8, True)):
+        traced = shooting_branch(at, "operation.speed", branch.states[-1],
+                                 float(branch.periods[-1]), to=to, points=40, step=1e-2,
+                                 land=True, before=before, max_period=longest)  # fmt: skip
+        assert bool(traced.values[-1] == pytest.approx(to, rel=1e-12)) is reached
+        if not reached:
+            assert len(traced) <= 10 and "towards a homoclinic orbit" in traced.message
+            limit = float(traced.message.split("≈ ")[1].split(" ")[0])
+            assert limit == pytest.approx(99.7085, abs=0.02)

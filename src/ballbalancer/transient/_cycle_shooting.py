@@ -222,8 +222,9 @@ def shooting_branch(
     from ``step`` (scaled; module docstring), until μ passes ``to``.  The first step is a
     natural step towards ``to``; with ``before`` = (state, period, μ) of an earlier cycle of
     the same branch, the secant from it instead (the branch keeps its own direction, and may
-    pass folds on its way to ``to``).  The branch ends where the period passes
-    ``max_period`` (it nears a homoclinic orbit, where the period grows without bound).
+    pass folds on its way to ``to``).  With a finite ``max_period`` the branch ends where
+    the period passes it, or where the branch is seen to tend to a homoclinic orbit short
+    of ``to`` (:func:`_homoclinic_limit`); there the period grows without bound.
     The status is ``partial`` where a step failed at its smallest."""
     shooting = _Shooting(case, parameter, period)
     w = shooting.width
@@ -269,9 +270,55 @@ def shooting_branch(
                 f"{trial.x[w + 1] * shooting.mu_scale:.8g} (towards a homoclinic orbit?)"
             )
             break
+        limit = _homoclinic_limit(shooting, cycles) if math.isfinite(max_period) else None
+        if limit is not None and _short_of(limit, trial.x[w + 1] * shooting.mu_scale, to):
+            message = (
+                f"; towards a homoclinic orbit at {parameter} ≈ {limit:.8g} (the period grows "
+                f"like −ln|μ − μ_h|): the branch does not reach {to:.8g}"
+            )
+            break
     rows = [shooting.row(case, c) for c in cycles]
     summary = f"{len(rows)} cycles continued by shooting from {parameter} = {mu0:.8g}" + message
     return assemble_branch(case, parameter, None, rows, status, summary)
+
+
+#: The homoclinic extrapolation: cycles it needs, and how far its two estimates (of the
+#: rate λ, and of μ_h relative to the distance left) may differ.
+_HOMOCLINIC_CYCLES = 8
+_HOMOCLINIC_AGREE = 0.05
+
+
+def _homoclinic_limit(shooting: _Shooting, cycles: list[_Cycle]) -> float | None:
+    """The μ_h a branch tends to if its last cycles follow μ − μ_h = C e^{−λT}, the
+    approach to a homoclinic orbit (the period grows like −ln|μ − μ_h|/λ; Gaspard,
+    J. Phys. Chem. 94 (1990) 1; Kuznetsov, *Elements of Applied Bifurcation Theory*,
+    §6.2): from the slopes dμ/dT of four cycles, λ = −d ln|dμ/dT|/dT and
+    μ_h = μ + (dμ/dT)/λ, twice over, agreeing to 5 %; None otherwise."""
+    if len(cycles) < _HOMOCLINIC_CYCLES:
+        return None
+    w = shooting.width
+    period = np.array([c.x[w] for c in cycles[-5:]]) * shooting.period0
+    mu = np.array([c.x[w + 1] for c in cycles[-5:]]) * shooting.mu_scale
+    if np.any(np.diff(period) <= 0):
+        return None
+    slope = np.diff(mu) / np.diff(period)
+    middle = 0.5 * (period[1:] + period[:-1])
+    if np.any(slope == 0) or np.any(np.sign(slope) != np.sign(slope[0])):
+        return None
+    rate = -np.diff(np.log(np.abs(slope))) / np.diff(middle)
+    limits = mu[2:] + slope[1:] / rate  # one per pair of slopes
+    if np.any(rate <= 0) or np.ptp(rate[-2:]) > _HOMOCLINIC_AGREE * rate[-1]:
+        return None
+    left = abs(mu[-1] - limits[-1])
+    if abs(limits[-1] - limits[-2]) > _HOMOCLINIC_AGREE * left:
+        return None
+    return float(limits[-1])
+
+
+def _short_of(limit: float, mu: float, to: float) -> bool:
+    """Whether a branch at ``mu`` tending to ``limit`` stops well before ``to``: ``to``
+    beyond ``limit``, ten times farther than ``limit`` is."""
+    return (to - limit) * (limit - mu) > 0 and abs(to - limit) > 10 * abs(limit - mu)
 
 
 def _fixed_mu(width: int) -> np.ndarray:
