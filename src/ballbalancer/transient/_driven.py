@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..case import Case
-from ._orbit import OrbitMeasures
+from ._orbit import OrbitMeasures, orbit_measures
 from ._setup import named_state, state_scales
 from ._trajectory import IntegratorOptions, Trajectory
 
@@ -162,15 +162,6 @@ def driven_measures(
     :func:`~._orbit.measure_orbit`'s), and the least and largest speed on it."""
     lap = driven_flow(case, options)(z, period, samples)
     size = case.layout.size
-    whirl = np.hypot(lap.states[:, 0], lap.states[:, 1])
-    tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
     turns = np.round((lap.states[-1, 5:size] - lap.states[0, 5:size]) / (2 * math.pi))
-    measures = OrbitMeasures(
-        float(whirl.max()),
-        float(np.trapezoid(whirl, lap.times) / period),
-        float(tilt.max()),
-        2 * math.pi * turns / period,
-        np.asarray(lap.times),
-        np.asarray(lap.states),
-    )
+    measures = orbit_measures(np.asarray(lap.times), np.asarray(lap.states), period, turns)
     return measures, (float(lap.omega.min()), float(lap.omega.max()))

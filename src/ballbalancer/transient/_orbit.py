@@ -51,6 +51,7 @@ __all__ = [
     "PeriodicOrbit",
     "floquet_label",
     "measure_orbit",
+    "orbit_measures",
     "section_returns",
     "shoot_orbit",
 ]
@@ -187,11 +188,13 @@ def floquet_label(multipliers: np.ndarray, autonomous: bool = True) -> str:
     return "unstable" if np.any(np.abs(others) > 1 + _CIRCLE) else "marginal"
 
 
-def section_returns(times: np.ndarray, states: np.ndarray) -> list[tuple[float, np.ndarray]]:
-    """The upward crossings of x_c = its mean over the samples: (time, state) each, by
-    linear interpolation between samples."""
+def section_returns(
+    times: np.ndarray, states: np.ndarray, level: float | None = None
+) -> list[tuple[float, np.ndarray]]:
+    """The upward crossings of x_c = ``level`` (default: its mean over the samples):
+    (time, state) each, by linear interpolation between samples."""
     x = states[:, 0]
-    level = float(x.mean())
+    level = float(x.mean()) if level is None else float(level)
     out = []
     for k in np.flatnonzero((x[:-1] < level) & (x[1:] >= level)):
         share = (level - x[k]) / (x[k + 1] - x[k])
@@ -293,13 +296,21 @@ def measure_orbit(
         profile=SpeedProfile.constant(case.operation.speed),
         samples=samples,
     )
-    whirl = np.hypot(lap.states[:, 0], lap.states[:, 1])
-    tilt = np.arccos(np.clip(np.cos(lap.states[:, 3]) * np.cos(lap.states[:, 4]), -1, 1))
+    return orbit_measures(np.asarray(lap.times), np.asarray(lap.states), period, turns)
+
+
+def orbit_measures(
+    times: np.ndarray, states: np.ndarray, period: float, turns: np.ndarray
+) -> OrbitMeasures:
+    """The measures of one period sampled at ``times`` (``states`` (q, q̇) at them), each
+    ball making ``turns`` whole turns."""
+    whirl = np.hypot(states[:, 0], states[:, 1])
+    tilt = np.arccos(np.clip(np.cos(states[:, 3]) * np.cos(states[:, 4]), -1, 1))
     return OrbitMeasures(
         float(whirl.max()),
-        float(np.trapezoid(whirl, lap.times) / period),
+        float(np.trapezoid(whirl, times) / period),
         float(tilt.max()),
         2 * math.pi * np.asarray(turns) / period,
-        np.asarray(lap.times),
-        np.asarray(lap.states),
+        times,
+        states,
     )

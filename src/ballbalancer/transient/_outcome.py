@@ -9,9 +9,11 @@ that is not at rest at its end is ``periodic`` when its returns to a Poincaré s
 (x_c = its mean, crossed upwards, over the run's last half) repeat — the last three agree to
 1e-4 of the state's scales, balls modulo whole turns — else ``not_settled``.
 :func:`refine_outcome` refines a periodic outcome by shooting, with Floquet multipliers
-(:mod:`._orbit`), and gives a run still moving without repeating returns its verdict from
-the largest Lyapunov exponent (:mod:`._lyapunov`): ``chaotic``, ``quasi-periodic``, or
-still converging (``not_settled``).
+(:mod:`._orbit`; for a motor-driven run by Newton on differences of the driven flow,
+:mod:`._driven`; with contact or friction by perturbed runs, :mod:`._perturbed`), and gives
+a run still moving without repeating returns its verdict from the largest Lyapunov exponent
+(:mod:`._lyapunov`): ``chaotic``, ``quasi-periodic``, or still converging
+(``not_settled``).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from ._driven import (
 )
 from ._lyapunov import largest_lyapunov
 from ._orbit import OrbitMeasures, PeriodicOrbit, measure_orbit, section_returns, shoot_orbit
+from ._perturbed import perturbed_stability
 from ._profile import SpeedProfile
 from ._setup import state_scales
 
@@ -254,11 +257,10 @@ def _forced(run: Trajectory) -> Outcome | None:
 
 def _autonomous(run: Trajectory) -> bool:
     """Whether the periodic and Lyapunov verdicts apply: at a constant final speed, or
-    driven by a motor (z = (q, q̇, ω) is then autonomous, :mod:`._driven`); not yet for
-    time-periodic layouts (:func:`_forced` has their periodic steady states), contact or
-    friction (event-driven or stiff flows)."""
-    case = run.case
-    return not (case.layout.periodic or has_contact(case) or has_friction(case))
+    driven by a motor (z = (q, q̇, ω) is then autonomous, :mod:`._driven`), with or
+    without contact and friction; not yet for time-periodic layouts (:func:`_forced` has
+    their periodic steady states)."""
+    return not run.case.layout.periodic
 
 
 #: Benettin's intervals (s) and their number for the Lyapunov verdict: 1000 s in all, so
@@ -278,6 +280,8 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
         return _motion(run, outcome) if moving else outcome
     if outcome is None or outcome.kind != "periodic" or outcome.state is None:
         return outcome
+    if has_contact(run.case) or has_friction(run.case):
+        return _refined_by_perturbation(run, outcome)
     if run.driven:
         return _refined_driven(run, outcome)
     case = run.case.at_speed(float(run.omega[-1]))
@@ -317,6 +321,62 @@ def _refined_driven(run: Trajectory, outcome: Outcome) -> Outcome:
         f"{np.abs(others).max(initial=0.0):.4g}, to ±{DRIVEN_CIRCLE:g})"
     )
     return periodic_outcome(orbit, measures, message)
+
+
+def _refined_by_perturbation(run: Trajectory, outcome: Outcome) -> Outcome:
+    """A periodic outcome of a run with contact or friction (no variational equations):
+    its stability from perturbed transients (:func:`._perturbed.perturbed_stability`) and
+    its measures."""
+    from ._simulate import simulate
+
+    assert outcome.state is not None
+    case, size = run.case, run.case.layout.size
+    speed = float(run.omega[-1])
+    options = replace(run.options, stop_on_settle=False)
+    driven = driven_flow(case, options)
+    profile = SpeedProfile.constant(speed)
+
+    def flow(z: np.ndarray, duration: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
+        if run.driven:
+            piece = driven(z, duration, samples)
+            states = np.column_stack([piece.states, piece.omega])
+        else:
+            piece = simulate(
+                case, duration, initial=z, profile=profile, samples=samples, options=options
+            )
+            states = np.asarray(piece.states)
+        if not piece.status.success:
+            raise FloatingPointError(piece.message)
+        return np.asarray(piece.times), states
+
+    z = np.array(outcome.state)
+    angles = np.r_[0:5] if has_contact(case) else np.r_[0:size]  # touching balls: not moved
+    moved = np.r_[angles, size : len(z)]  # every rate (and ω, when driven)
+    scale = driven_scales(case, speed) if run.driven else state_scales(case, speed)
+    try:
+        found = perturbed_stability(flow, z, outcome.period, scale, size, moved)
+        if run.driven:
+            measures, _ = driven_measures(case, z, outcome.period, options)
+        else:
+            _, lap = flow(z, outcome.period, 2)
+            turns = np.round((lap[-1, 5:size] - lap[0, 5:size]) / (2 * math.pi))
+            measures = measure_orbit(case.at_speed(speed), z, outcome.period, turns)
+    except FloatingPointError as exc:
+        return replace(outcome, message=f"{outcome.message}; no stability ({exc})")
+    why = "contact" if has_contact(case) else "friction"
+    message = (
+        f"on a {found.stability} periodic orbit of period {outcome.period:.6g} s ({found.how}; "
+        f"no Floquet multipliers with {why}: its flow has no variational equations here)"
+    )
+    return replace(
+        outcome,
+        message=message,
+        stability=found.stability,
+        max_whirl=measures.max_whirl,
+        mean_whirl=measures.mean_whirl,
+        max_tilt=measures.max_tilt,
+        ball_drift_rates=measures.ball_drift_rates,
+    )
 
 
 def periodic_outcome(
