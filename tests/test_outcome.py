@@ -142,3 +142,41 @@ def test_a_motor_run_ending_on_a_limit_cycle_is_periodic_with_its_multipliers() 
     gap[5:7] -= 2 * np.pi * np.round(gap[5:7] / (2 * np.pi))
     assert np.abs(gap / driven_scales(case, float(z[-1]))).max() < 1e-9
     assert refined.to_dict()["floquet_multipliers"]
+
+
+def test_a_horizontal_rotor_whose_balls_circulate_ends_quasi_periodic() -> None:
+    """The reference rotor at 95 rad/s, horizontal (1 m/s² of transverse gravity: the
+    equations depend on the spin angle): its balls circulate, so the motion has the
+    forcing's period and the circulation's.  Its stroboscopic points (φ ≡ 0) repeat with no
+    period up to 8·2π/ω, and the largest Lyapunov exponent is zero (|λ₁| below the 0.01 /s
+    resolution of 1000 s): quasi-periodic."""
+    from ballbalancer.transient import refine_outcome
+
+    case = reference_case().with_overrides(
+        {
+            "operation.speed": 95.0,
+            "environment.gravity": 1.0,
+            "environment.gravity_direction": "transverse",
+        }  # fmt: skip
+    )
+    run = simulate(case, 200.0, initial={"beta": [0.3, 2.0]}, samples=4001)
+    assert run.outcome is not None and run.outcome.kind == "not_settled"
+    assert "stroboscopic points" in run.outcome.message
+    refined = refine_outcome(run)
+    assert refined is not None and refined.kind == "quasi-periodic", refined.message
+    assert abs(refined.lyapunov) < 0.01
+
+
+def test_the_order_of_a_subharmonic_is_the_least_period_of_its_points() -> None:
+    """Stroboscopic points that cycle through three states (a ball turning by 2π each
+    cycle) have order 3; points that drift have none; a fixed point has order 1."""
+    from ballbalancer.transient._stroboscopic import subharmonic_order
+
+    rng = np.random.default_rng(3)
+    three = rng.normal(size=(3, 14))
+    points = np.concatenate([three + [[0] * 5 + [2 * np.pi * k, 0] + [0] * 7] for k in range(8)])
+    scale = np.ones(14)
+    assert subharmonic_order(points, scale, 7) == 3
+    assert subharmonic_order(np.repeat(three[:1], 24, axis=0), scale, 7) == 1
+    drifting = three[0] + np.outer(np.arange(24) * 0.1, np.ones(14))
+    assert subharmonic_order(drifting, scale, 7) is None

@@ -100,13 +100,14 @@ def simulate_driven(
     t_eval: np.ndarray | None = None,
     samples: int = 1001,
     options: IntegratorOptions | None = None,
+    outcome: bool = True,
 ) -> Trajectory:
     """:func:`~ballbalancer.transient.simulate` of a case whose spin a motor drives.
 
     ``initial`` may give ``omega``, the speed at t = 0 (default ``drive.start_speed``, which
     defaults to 0: from rest).  The trajectory's ``omega`` and ``omega_dot`` are the
     computed spin speed and its rate, ``drive_torque`` the motor's net torque T(ω) − T_f,
-    ``spin_angle`` φ(t).
+    ``spin_angle`` φ(t).  ``outcome``: as :func:`~ballbalancer.transient.simulate`'s.
     """
     options = options or IntegratorOptions()
     if options.method == "radau":
@@ -155,28 +156,27 @@ def simulate_driven(
     settle_time = done.settle_time if done.settle_time >= 0 else math.nan
     if status is RESULTS.successful and not math.isnan(settle_time):
         message += f"; settled at t = {settle_time:.6g} s"
-    return with_outcome(
-        Trajectory(
-            case=case,
-            profile=SpeedProfile.constant(max(omega0, 1e-300)),
-            options=options,
-            times=times[: done.samples],
-            states=states,
-            omega=omega,
-            omega_dot=np.asarray(omega_dot),
-            drive_torque=motor_torque(case, omega),
-            status=status,
-            message=message,
-            t_final=float(done.t),
-            settle_time=settle_time,
-            nfev=int(done.nfev),
-            n_steps=int(done.accepted),
-            n_rejected=int(done.rejected),
-            wall_time=time.perf_counter() - started,
-            method="dop853",
-            step_times=step_times[: min(done.accepted, len(step_times))],
-            spin_angle=kept[:, size],
-            contact=pairs,
-            contact_events=event_counts(contact),
-        )
+    trajectory = Trajectory(
+        case=case,
+        profile=SpeedProfile.constant(max(omega0, 1e-300)),
+        options=options,
+        times=times[: done.samples],
+        states=states,
+        omega=omega,
+        omega_dot=np.asarray(omega_dot),
+        drive_torque=motor_torque(case, omega),
+        status=status,
+        message=message,
+        t_final=float(done.t),
+        settle_time=settle_time,
+        nfev=int(done.nfev),
+        n_steps=int(done.accepted),
+        n_rejected=int(done.rejected),
+        wall_time=time.perf_counter() - started,
+        method="dop853",
+        step_times=step_times[: min(done.accepted, len(step_times))],
+        spin_angle=kept[:, size],
+        contact=pairs,
+        contact_events=event_counts(contact),
     )
+    return with_outcome(trajectory) if outcome else trajectory

@@ -71,7 +71,14 @@ def driven_flow(
     settled = replace(options, stop_on_settle=False)
 
     def flow(z: np.ndarray, duration: float, samples: int) -> Trajectory:
-        return simulate(case, duration, initial=_initial(case, z), samples=samples, options=settled)
+        return simulate(
+            case,
+            duration,
+            initial=_initial(case, z),
+            samples=samples,
+            options=settled,
+            outcome=False,
+        )
 
     return flow
 

@@ -69,7 +69,9 @@ def _cost_per_second(
     from ._simulate import simulate
 
     def timed(span: float) -> float:
-        run = simulate(case, span, initial=initial, profile=profile, samples=2, options=options)
+        run = simulate(
+            case, span, initial=initial, profile=profile, samples=2, options=options, outcome=False
+        )
         return run.wall_time
 
     timed(probe)  # loads what the first call loads

@@ -295,6 +295,7 @@ def measure_orbit(
         initial=np.array(state),
         profile=SpeedProfile.constant(case.operation.speed),
         samples=samples,
+        outcome=False,
     )
     return orbit_measures(np.asarray(lap.times), np.asarray(lap.states), period, turns)
 

@@ -42,6 +42,7 @@ from ._orbit import OrbitMeasures, PeriodicOrbit, measure_orbit, section_returns
 from ._perturbed import perturbed_stability
 from ._profile import SpeedProfile
 from ._setup import state_scales
+from ._stroboscopic import MAX_ORDER, stroboscopic_points, subharmonic_order
 
 if TYPE_CHECKING:
     from ._trajectory import Trajectory
@@ -113,11 +114,7 @@ def run_outcome(run: Trajectory) -> Outcome:
     if not run.status.success:
         return Outcome("not_settled", "the integration did not succeed")
     if not _at_rest(run):
-        return (
-            _periodic(run)
-            or _forced(run)
-            or Outcome("not_settled", "still moving, with no repeating Poincaré return")
-        )
+        return _periodic(run) or _forced(run) or _subharmonic(run) or _moving(run)
     case = run.case
     if case.layout.periodic:
         return Outcome("not_settled", "a time-periodic layout has no equilibrium to rest on")
@@ -207,6 +204,7 @@ def _probe_returns(
         profile=SpeedProfile.constant(float(run.omega[-1])),
         samples=2001,
         options=run.options,
+        outcome=False,
     )
     return probe, section_returns(probe.times, probe.states)
 
@@ -219,11 +217,9 @@ def _forced(run: Trajectory) -> Outcome | None:
     from ._orbit import OrbitFlow
 
     case = run.case
-    if not case.layout.periodic or run.driven or has_contact(case) or has_friction(case):
+    if not _forced_applies(run):
         return None
     speed = float(run.omega[-1])
-    if len(run.times) < 2 or not speed > 0 or np.ptp(run.omega[-len(run.omega) // 10 :]) > 0:
-        return None
     at = case.at_speed(speed)
     angle = math.fmod(run.profile.spin_angle(float(run.times[-1])), 2 * math.pi)
     try:
@@ -255,6 +251,60 @@ def _forced(run: Trajectory) -> Outcome | None:
     )
 
 
+def _forced_applies(run: Trajectory) -> bool:
+    """A time-periodic layout's run at a constant final speed, without motor, contact or
+    friction: its section is stroboscopic (:mod:`._stroboscopic`)."""
+    case = run.case
+    if not case.layout.periodic or run.driven or has_contact(case) or has_friction(case):
+        return False
+    speed = float(run.omega[-1])
+    return len(run.times) >= 2 and speed > 0 and np.ptp(run.omega[-len(run.omega) // 10 :]) == 0
+
+
+def _subharmonic(run: Trajectory) -> Outcome | None:
+    """A time-periodic layout's run on a subharmonic orbit of order 2 … 8: its stroboscopic
+    points repeat every p, and shooting over p·2π/ω converges there, on the run."""
+    if not _forced_applies(run):
+        return None
+    case, size = run.case, run.case.layout.size
+    speed = float(run.omega[-1])
+    scale = state_scales(case, speed)
+    try:
+        _, states, forcing = stroboscopic_points(run, 3 * MAX_ORDER)
+    except FloatingPointError:
+        return None
+    order = subharmonic_order(states, scale, size)
+    if order is None or order == 1:  # order 1: the forced orbit, which shooting missed
+        return None
+    orbit = shoot_orbit(case.at_speed(speed), states[-1], order * forcing)
+    if orbit is None:
+        return None
+    gap = states[-1] - orbit.state
+    gap[5:size] -= 2 * math.pi * np.round(gap[5:size] / (2 * math.pi))
+    if np.abs(gap / scale).max() > 1e-3:
+        return None
+    message = (
+        f"on a {orbit.stability} subharmonic orbit of order {order}: period {order}·2π/ω = "
+        f"{orbit.period:.8g} s (stroboscopic points repeat; shooting, largest Floquet "
+        f"multiplier {np.abs(orbit.multipliers).max():.4g})"
+    )
+    at = case.at_speed(speed)
+    return periodic_outcome(
+        orbit, measure_orbit(at, orbit.state, orbit.period, orbit.turns), message
+    )
+
+
+def _moving(run: Trajectory) -> Outcome:
+    """The verdict of a run still moving on no orbit that repeats."""
+    if run.case.layout.periodic:
+        return Outcome(
+            "not_settled",
+            f"still moving: its stroboscopic points (φ ≡ 0) repeat with no period up to "
+            f"{MAX_ORDER}·2π/ω",
+        )
+    return Outcome("not_settled", "still moving, with no repeating Poincaré return")
+
+
 def _autonomous(run: Trajectory) -> bool:
     """Whether the periodic and Lyapunov verdicts apply: at a constant final speed, or
     driven by a motor (z = (q, q̇, ω) is then autonomous, :mod:`._driven`), with or
@@ -276,7 +326,8 @@ def refine_outcome(run: Trajectory) -> Outcome | None:
     others as they are."""
     outcome = run.outcome
     if outcome is not None and outcome.kind == "not_settled":
-        moving = run.status.success and not _at_rest(run) and _autonomous(run)
+        verdicts = _autonomous(run) or _forced_applies(run)
+        moving = run.status.success and not _at_rest(run) and verdicts
         return _motion(run, outcome) if moving else outcome
     if outcome is None or outcome.kind != "periodic" or outcome.state is None:
         return outcome
@@ -342,7 +393,13 @@ def _refined_by_perturbation(run: Trajectory, outcome: Outcome) -> Outcome:
             states = np.column_stack([piece.states, piece.omega])
         else:
             piece = simulate(
-                case, duration, initial=z, profile=profile, samples=samples, options=options
+                case,
+                duration,
+                initial=z,
+                profile=profile,
+                samples=samples,
+                options=options,
+                outcome=False,
             )
             states = np.asarray(piece.states)
         if not piece.status.success:
@@ -414,7 +471,13 @@ def _motion(run: Trajectory, outcome: Outcome) -> Outcome:
             piece = driven(y, interval, 2)
         else:
             piece = simulate(
-                run.case, interval, initial=y, profile=profile, samples=2, options=options
+                run.case,
+                interval,
+                initial=y,
+                profile=profile,
+                samples=2,
+                options=options,
+                outcome=False,
             )
         if not piece.status.success:
             raise FloatingPointError(piece.message)
@@ -422,8 +485,13 @@ def _motion(run: Trajectory, outcome: Outcome) -> Outcome:
 
     scale = driven_scales(run.case, speed) if run.driven else state_scales(run.case, speed)
     start = driven_state(run) if run.driven else np.array(run.final_state)
+    interval, count = LYAPUNOV_INTERVAL, LYAPUNOV_COUNT
     try:
-        found = largest_lyapunov(flow, start, scale, LYAPUNOV_INTERVAL, LYAPUNOV_COUNT)
+        if run.case.layout.periodic:  # from φ ≡ 0, over whole forcing periods
+            _, points, forcing = stroboscopic_points(run, 1)
+            start, interval = points[0], forcing * max(1, round(LYAPUNOV_INTERVAL / forcing))
+            count = math.ceil(LYAPUNOV_COUNT * LYAPUNOV_INTERVAL / interval)
+        found = largest_lyapunov(flow, start, scale, interval, count)
     except FloatingPointError as exc:
         return replace(outcome, message=f"{outcome.message}; no Lyapunov estimate ({exc})")
     value, resolution = found.exponent, found.resolution
@@ -435,7 +503,7 @@ def _motion(run: Trajectory, outcome: Outcome) -> Outcome:
         kind = "quasi-periodic"
         message = (
             f"quasi-periodic: largest Lyapunov exponent {value:.2g} /s, zero ({over}), and "
-            "the Poincaré returns do not repeat"
+            "its section points do not repeat"
         )
     else:
         kind = "not_settled"

@@ -146,21 +146,15 @@ def resume_run(
         options=partial.options,
         start=float(partial.times[-1]),
         progress=progress,
+        outcome=False,
     )
     return _joined(partial, rest)
-
-
-def _without_outcome(run: Trajectory) -> str:
-    """The run's message less what :func:`~._outcome.with_outcome` added."""
-    if run.outcome is not None and run.outcome.kind == "equilibrium":
-        return run.message.removesuffix(f"; {run.outcome.message}")
-    return run.message
 
 
 def _joined(partial: Trajectory, rest: Trajectory) -> Trajectory:
     """The two parts as one run, with the outcome of the whole.  A run settled before the
     resume time and from the first sample after it on keeps its settle time."""
-    message = _without_outcome(rest)
+    message = rest.message
     settle = rest.settle_time
     if not math.isnan(partial.settle_time) and settle <= rest.times[0]:
         message = message.replace(

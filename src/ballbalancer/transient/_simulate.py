@@ -53,6 +53,7 @@ def simulate(
     options: IntegratorOptions | None = None,
     start: float = 0.0,
     progress: Callable[[float], None] | None = None,
+    outcome: bool = True,
 ) -> Trajectory:
     """Integrate the full nonlinear equations of motion from ``initial`` at ``start`` to
     ``t_end``.
@@ -82,6 +83,9 @@ def simulate(
         ``interrupted`` and the samples reached; without it, a Ctrl-C raises
         ``KeyboardInterrupt`` as usual.  (SciPy's Radau, the stiff path, reports no
         progress and is interrupted by ``KeyboardInterrupt`` alone.)
+    outcome
+        Whether to find what the run ended on (:func:`~ballbalancer.transient.run_outcome`;
+        False for the probe runs of the analyses, whose outcome is not asked for).
 
     Returns
     -------
@@ -104,7 +108,13 @@ def simulate(
         options = options or IntegratorOptions()
         with watch:
             return simulate_driven(
-                case, t_end, initial=initial, t_eval=t_eval, samples=samples, options=options
+                case,
+                t_end,
+                initial=initial,
+                t_eval=t_eval,
+                samples=samples,
+                options=options,
+                outcome=outcome,
             )
     options = options or IntegratorOptions()
     friction = case if has_friction(case) else None
@@ -212,33 +222,32 @@ def simulate(
     settle_time = part.settle if part.settle >= 0 else math.nan
     if not math.isnan(settle_time):
         message += f"; settled at t = {settle_time:.6g} s"
-    return with_outcome(
-        Trajectory(
-            case=case,
-            profile=profile,
-            options=options,
-            times=t_eval[kept],
-            states=out[kept],
-            omega=torque[:, 0],
-            omega_dot=torque[:, 1],
-            drive_torque=torque[:, 2],
-            status=status,
-            message=message,
-            t_final=float(part.t),
-            settle_time=settle_time,
-            nfev=int(part.nfev),
-            n_steps=int(part.steps),
-            n_rejected=int(part.rejected),
-            wall_time=time.perf_counter() - started,
-            method=part.method,
-            step_times=step_times[: min(part.steps, len(step_times))]
-            if part.method == "dop853"
-            else np.empty(0),
-            contact=pairs,
-            contact_events=event_counts(contact),
-            contact_stiffness=np.empty(0) if law is None else law.stiffness.copy(),
-        )
+    trajectory = Trajectory(
+        case=case,
+        profile=profile,
+        options=options,
+        times=t_eval[kept],
+        states=out[kept],
+        omega=torque[:, 0],
+        omega_dot=torque[:, 1],
+        drive_torque=torque[:, 2],
+        status=status,
+        message=message,
+        t_final=float(part.t),
+        settle_time=settle_time,
+        nfev=int(part.nfev),
+        n_steps=int(part.steps),
+        n_rejected=int(part.rejected),
+        wall_time=time.perf_counter() - started,
+        method=part.method,
+        step_times=step_times[: min(part.steps, len(step_times))]
+        if part.method == "dop853"
+        else np.empty(0),
+        contact=pairs,
+        contact_events=event_counts(contact),
+        contact_stiffness=np.empty(0) if law is None else law.stiffness.copy(),
     )
+    return with_outcome(trajectory) if outcome else trajectory
 
 
 class _Part(NamedTuple):
