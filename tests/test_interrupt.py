@@ -65,6 +65,15 @@ def test_resume_refuses_another_case_profile_grid_or_a_finished_run(tmp_path: Pa
     other = case.with_overrides({"rotor.mass": 11.0})
     with pytest.raises(ValueError, match=r"rotor\.mass"):
         read_run(path, other, _RAMP, part.options)
+    touching = case.with_overrides({"balancer.ball_radius": "5 mm"})
+    with pytest.raises(ValueError, match=r"ball_radius"):  # a parameter the file lacks
+        read_run(path, touching, _RAMP, part.options)
+    still = case.with_overrides(  # given, though it changes nothing
+        {"environment.gravity": 0.0, "environment.gravity_direction": "-spin"}
+    )
+    run = simulate(still, 60.0, samples=601, profile=_RAMP, progress=_stop_after(5.0, []))
+    with pytest.raises(ValueError, match=r"environment\.gravity .* this case leaves out"):
+        read_run(run.save(tmp_path / "still.nc"), case, _RAMP, part.options)
     with pytest.raises(ValueError, match="speed profile"):
         read_run(path, case, SpeedProfile.constant(100.0), part.options)
     with pytest.raises(ValueError, match="--samples"):

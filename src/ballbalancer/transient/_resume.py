@@ -86,16 +86,23 @@ def _check_same(
     path: Path, attrs: dict[str, Any], case: Case, profile: SpeedProfile, options: IntegratorOptions
 ) -> None:
     """ValueError unless the file's case, profile and settings are these."""
-    for key, value in flatten(case).items():
+    given = flatten(case)
+    for key, value in given.items():
         stored = attrs.get(key)
         if stored is None or not _equal(stored, value):
             raise ValueError(
                 f"{path}: written for {key} = {stored!r}, not {value!r}: resume with the case "
                 "and --set options of the interrupted run"
             )
-    for name, given in (("times", profile.times), ("speeds", profile.speeds)):
+    for key in attrs:  # the case's attributes are "section.key"; the others have no dot
+        if "." in key and key not in given:
+            raise ValueError(
+                f"{path}: written for {key} = {attrs[key]!r}, which this case leaves out: "
+                "resume with the case and --set options of the interrupted run"
+            )
+    for name, values in (("times", profile.times), ("speeds", profile.speeds)):
         stored = np.atleast_1d(np.asarray(attrs.get(f"profile_{name}", []), dtype=float))
-        if stored.shape != np.shape(given) or not np.array_equal(stored, given):
+        if stored.shape != np.shape(values) or not np.array_equal(stored, values):
             raise ValueError(
                 f"{path}: written for the speed profile {attrs.get('speed_profile')!r}, not "
                 f"{profile.describe()!r}: resume with the --ramp of the interrupted run"
