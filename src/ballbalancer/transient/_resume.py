@@ -91,13 +91,13 @@ def _check_same(
         stored = attrs.get(key)
         if stored is None or not _equal(stored, value):
             raise ValueError(
-                f"{path}: written for {key} = {stored!r}, not {value!r}: resume with the case "
-                "and --set options of the interrupted run"
+                f"{path}: written for {key} = {_plain(stored)!r}, not {value!r}: resume with "
+                "the case and --set options of the interrupted run"
             )
     for key in attrs:  # the case's attributes are "section.key"; the others have no dot
         if "." in key and key not in given:
             raise ValueError(
-                f"{path}: written for {key} = {attrs[key]!r}, which this case leaves out: "
+                f"{path}: written for {key} = {_plain(attrs[key])!r}, which this case leaves out: "
                 "resume with the case and --set options of the interrupted run"
             )
     for name, values in (("times", profile.times), ("speeds", profile.speeds)):
@@ -110,9 +110,14 @@ def _check_same(
     for name in _SETTINGS:
         if float(attrs[name]) != float(getattr(options, name)):
             raise ValueError(
-                f"{path}: written with {name} = {attrs[name]!r}, not "
+                f"{path}: written with {name} = {_plain(attrs[name])!r}, not "
                 f"{getattr(options, name)!r}: resume with the options of the interrupted run"
             )
+
+
+def _plain(value: Any) -> Any:
+    """An attribute as written in a message: a NumPy scalar as its Python value."""
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def _equal(stored: Any, value: Any) -> bool:
