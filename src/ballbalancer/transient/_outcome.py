@@ -19,6 +19,7 @@ a run still moving without repeating returns its verdict from the largest Lyapun
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -45,7 +46,7 @@ from ._setup import state_scales
 from ._stroboscopic import MAX_ORDER, stroboscopic_points, subharmonic_order
 
 if TYPE_CHECKING:
-    from ._trajectory import Trajectory
+    from ._trajectory import IntegratorOptions, Trajectory
 
 __all__ = ["Outcome", "periodic_outcome", "refine_outcome", "run_outcome", "with_outcome"]
 
@@ -167,7 +168,7 @@ def _periodic(run: Trajectory) -> Outcome | None:
     if not probe.status.success or len(returns) < 4:
         return None
     size = case.layout.size
-    scale = driven_scales(case, speed) if run.driven else state_scales(case, speed)
+    scale = _z_scales(run, speed)
     times = np.array([t for t, _ in returns[-4:]])
     states = [y for _, y in returns[-4:]]
     periods = np.diff(times)
@@ -189,24 +190,51 @@ def _periodic(run: Trajectory) -> Outcome | None:
 def _probe_returns(
     run: Trajectory, duration: float
 ) -> tuple[Trajectory, list[tuple[float, np.ndarray]]]:
-    """A probe run of ``duration`` s from where ``run`` ended, at its final speed (or driven
-    by its motor), and its returns to the section x_c = mean: states y, or z = (y, ω) for
-    a motor-driven run (:mod:`._driven`)."""
+    """A probe run of ``duration`` s from where ``run`` ended (:func:`_onward`), and its
+    returns to the section x_c = mean, in z."""
+    probe = _onward(run, run.options)(_z_start(run), duration, 2001)
+    return probe, section_returns(probe.times, _z_states(run, probe))
+
+
+def _onward(
+    run: Trajectory, options: IntegratorOptions
+) -> Callable[[np.ndarray, float, int], Trajectory]:
+    """``flow(z, duration, samples)``: runs of ``run``'s case on from a state z, at its
+    final speed or driven by its motor, their outcomes not computed.  z is the state y, or
+    (y, ω) for a motor-driven run (:mod:`._driven`)."""
     if run.driven:
-        probe = driven_flow(run.case, run.options)(driven_state(run), duration, 2001)
-        return probe, section_returns(probe.times, np.column_stack([probe.states, probe.omega]))
+        return driven_flow(run.case, options)
     from ._simulate import simulate
 
-    probe = simulate(
-        run.case,
-        duration,
-        initial=np.array(run.final_state),
-        profile=SpeedProfile.constant(float(run.omega[-1])),
-        samples=2001,
-        options=run.options,
-        outcome=False,
-    )
-    return probe, section_returns(probe.times, probe.states)
+    profile = SpeedProfile.constant(float(run.omega[-1]))
+
+    def flow(y: np.ndarray, duration: float, samples: int) -> Trajectory:
+        return simulate(
+            run.case,
+            duration,
+            initial=y,
+            profile=profile,
+            samples=samples,
+            options=options,
+            outcome=False,
+        )
+
+    return flow
+
+
+def _z_states(run: Trajectory, piece: Trajectory) -> np.ndarray:
+    """The samples of ``piece`` (a run on from ``run``) in z."""
+    return np.column_stack([piece.states, piece.omega]) if run.driven else np.asarray(piece.states)
+
+
+def _z_start(run: Trajectory) -> np.ndarray:
+    """Where ``run`` ended, in z."""
+    return driven_state(run) if run.driven else np.array(run.final_state)
+
+
+def _z_scales(run: Trajectory, speed: float) -> np.ndarray:
+    """The scales of z at ``speed``."""
+    return driven_scales(run.case, speed) if run.driven else state_scales(run.case, speed)
 
 
 def _forced(run: Trajectory) -> Outcome | None:
@@ -378,40 +406,23 @@ def _refined_by_perturbation(run: Trajectory, outcome: Outcome) -> Outcome:
     """A periodic outcome of a run with contact or friction (no variational equations):
     its stability from perturbed transients (:func:`._perturbed.perturbed_stability`) and
     its measures."""
-    from ._simulate import simulate
-
     assert outcome.state is not None
     case, size = run.case, run.case.layout.size
     speed = float(run.omega[-1])
     options = replace(run.options, stop_on_settle=False)
-    driven = driven_flow(case, options)
-    profile = SpeedProfile.constant(speed)
+    onward = _onward(run, options)
 
     def flow(z: np.ndarray, duration: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
-        if run.driven:
-            piece = driven(z, duration, samples)
-            states = np.column_stack([piece.states, piece.omega])
-        else:
-            piece = simulate(
-                case,
-                duration,
-                initial=z,
-                profile=profile,
-                samples=samples,
-                options=options,
-                outcome=False,
-            )
-            states = np.asarray(piece.states)
+        piece = onward(z, duration, samples)
         if not piece.status.success:
             raise FloatingPointError(piece.message)
-        return np.asarray(piece.times), states
+        return np.asarray(piece.times), _z_states(run, piece)
 
     z = np.array(outcome.state)
     angles = np.r_[0:5] if has_contact(case) else np.r_[0:size]  # touching balls: not moved
     moved = np.r_[angles, size : len(z)]  # every rate (and ω, when driven)
-    scale = driven_scales(case, speed) if run.driven else state_scales(case, speed)
     try:
-        found = perturbed_stability(flow, z, outcome.period, scale, size, moved)
+        found = perturbed_stability(flow, z, outcome.period, _z_scales(run, speed), size, moved)
         if run.driven:
             measures, _ = driven_measures(case, z, outcome.period, options)
         else:
@@ -459,32 +470,16 @@ def _motion(run: Trajectory, outcome: Outcome) -> Outcome:
     """The verdict of a run still moving, from its largest Lyapunov exponent over
     :data:`LYAPUNOV_COUNT` × :data:`LYAPUNOV_INTERVAL` s at the final speed (of z =
     (q, q̇, ω) for a motor-driven run)."""
-    from ._simulate import simulate
-
     speed = float(run.omega[-1])
-    profile = SpeedProfile.constant(speed)
-    options = replace(run.options, stop_on_settle=False)
-    driven = driven_flow(run.case, options)
+    onward = _onward(run, replace(run.options, stop_on_settle=False))
 
-    def flow(y: np.ndarray, interval: float) -> np.ndarray:
-        if run.driven:
-            piece = driven(y, interval, 2)
-        else:
-            piece = simulate(
-                run.case,
-                interval,
-                initial=y,
-                profile=profile,
-                samples=2,
-                options=options,
-                outcome=False,
-            )
+    def flow(z: np.ndarray, interval: float) -> np.ndarray:
+        piece = onward(z, interval, 2)
         if not piece.status.success:
             raise FloatingPointError(piece.message)
-        return driven_state(piece) if run.driven else np.array(piece.final_state)
+        return _z_states(run, piece)[-1]
 
-    scale = driven_scales(run.case, speed) if run.driven else state_scales(run.case, speed)
-    start = driven_state(run) if run.driven else np.array(run.final_state)
+    scale, start = _z_scales(run, speed), _z_start(run)
     interval, count = LYAPUNOV_INTERVAL, LYAPUNOV_COUNT
     try:
         if run.case.layout.periodic:  # from φ ≡ 0, over whole forcing periods
