@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from .._status import RESULTS
 from ..case import Case
 from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
-from ._orbit import CHORD_POLISH, CHORD_RATE, OrbitFlow, measure_orbit
+from ._orbit import OrbitFlow, chord_newton, measure_orbit
 
 __all__ = ["shooting_branch"]
 
@@ -89,44 +90,35 @@ class _Shooting:
         of the state alone); then Φ(T) is integrated again.  A cycle is accepted only on the
         residual of that last variational flow."""
         phase = self._phase(anchor)
-        jac: np.ndarray | None = None
-        if blocks is not None:
-            jac = self._matrix(blocks, self._phase(x, phase), row)
-        before, last, delta = math.inf, np.zeros(0), np.zeros(0)
+        jac = None if blocks is None else self._matrix(blocks, self._phase(x, phase), row)
+        known = None if blocks is None else blocks[:, self.width + 1]
+
+        def evaluate(x: np.ndarray, fresh: bool) -> tuple[np.ndarray, tuple[Any, ...]]:
+            y, period, mu = self.unpack(x)
+            if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(x))):
+                raise FloatingPointError("the iterate left the domain")
+            if fresh:
+                end, phi = self.flow.variational(y, period, mu)
+            else:
+                end, phi = self.flow.end(y, period, mu), None
+            value, turns = self._value(x, y, end, anchor, phase, row, target)
+            return value, (end, phi, turns)
+
+        def matrix(x: np.ndarray, data: tuple[Any, ...]) -> np.ndarray:
+            nonlocal known
+            blocks = self._blocks(data[1], data[0], *self.unpack(x))
+            known = blocks[:, self.width + 1]
+            return self._matrix(blocks, self._phase(x, phase), row)
+
         try:
-            for _ in range(_NEWTON):
-                y, period, mu = self.unpack(x)
-                if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(x))):
-                    return None
-                fresh = jac is None
-                if fresh:
-                    end, phi = self.flow.variational(y, period, mu)
-                else:
-                    end = self.flow.end(y, period, mu)
-                value, turns = self._value(x, y, end, anchor, phase, row, target)
-                norm = float(np.abs(value).max())
-                if not fresh and (norm < CHORD_POLISH * _TOLERANCE or norm > CHORD_RATE * before):
-                    end, phi = self.flow.variational(y, period, mu)  # Φ at this iterate
-                    value, turns = self._value(x, y, end, anchor, phase, row, target)
-                    norm, fresh = float(np.abs(value).max()), True
-                if fresh and norm < _TOLERANCE:  # ∂φ/∂μ kept from the last matrix, if any
-                    known = None if blocks is None else blocks[:, self.width + 1]
-                    blocks = self._blocks(phi, end, y, period, mu, known)
-                    gap = value[: self.width]
-                    return _Cycle(x, phi, turns, float(np.abs(gap).max()), blocks)
-                if fresh:
-                    blocks = self._blocks(phi, end, y, period, mu)
-                    jac = self._matrix(blocks, self._phase(x, phase), row)
-                elif len(delta):  # Broyden's update from the last step
-                    assert jac is not None
-                    jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
-                assert jac is not None
-                before, last = norm, value
-                delta = -np.linalg.solve(jac, value)
-                x = x + delta
+            found = chord_newton(x, evaluate, matrix, np.linalg.solve, _TOLERANCE, _NEWTON, jac)
         except (FloatingPointError, np.linalg.LinAlgError):
             return None
-        return None
+        if found is None:
+            return None
+        x, value, (end, phi, turns) = found  # ∂φ/∂μ kept from the last matrix, if any
+        blocks = self._blocks(phi, end, *self.unpack(x), known)
+        return _Cycle(x, phi, turns, float(np.abs(value[: self.width]).max()), blocks)
 
     def _value(
         self,

@@ -31,7 +31,9 @@ orbit.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -49,6 +51,7 @@ __all__ = [
     "OrbitFlow",
     "OrbitMeasures",
     "PeriodicOrbit",
+    "chord_newton",
     "floquet_label",
     "measure_orbit",
     "orbit_measures",
@@ -213,45 +216,85 @@ def shoot_orbit(
     autonomous = not case.layout.periodic
     width = 2 * flow.size
     free = np.arange(1, width) if autonomous else np.arange(width)  # x_c on the section
-    y, period = np.array(y_guess, dtype=float), float(period_guess)
-    jac: np.ndarray | None = None
-    before, last, delta = math.inf, np.zeros(0), np.zeros(0)
-    for _ in range(_MAX_NEWTON):
-        try:
-            fresh = jac is None
-            if fresh:
-                end, phi = flow.variational(y, period)
-            else:
-                end = flow.end(y, period)
-            value, turns = flow.winding(y, end)
-            norm = float(np.abs(value).max())
-            if not fresh and (norm < CHORD_POLISH * tolerance or norm > CHORD_RATE * before):
-                end, phi = flow.variational(y, period)  # Φ at this iterate
-                value, turns = flow.winding(y, end)
-                norm, fresh = float(np.abs(value).max()), True
-        except FloatingPointError:
-            return None
-        if norm < tolerance and fresh:
-            break
-        if fresh:
-            jac = _newton_matrix(flow, phi, end, free, autonomous)
-        else:  # Broyden's update of the kept matrix from the last step
-            assert jac is not None
-            jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
-        before, last = norm, value
-        delta = np.linalg.lstsq(jac, -value, rcond=None)[0]
-        y = y.copy()
-        y[free] += delta[: len(free)] * flow.scale[free]
-        if autonomous:
-            period += float(delta[-1])
+    base, scale = np.array(y_guess, dtype=float), flow.scale[free]
+
+    def unknowns(x: np.ndarray) -> tuple[np.ndarray, float]:
+        """y₀ and T of x = (y₀'s free components, scaled; T if autonomous)."""
+        y = base.copy()
+        y[free] = x[: len(free)] * scale
+        return y, float(x[-1]) if autonomous else float(period_guess)
+
+    def evaluate(x: np.ndarray, fresh: bool) -> tuple[np.ndarray, tuple[Any, ...]]:
+        y, period = unknowns(x)
         if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(y))):
-            return None
-    else:
+            raise FloatingPointError("the iterate left the domain")
+        end, phi = flow.variational(y, period) if fresh else (flow.end(y, period), None)
+        value, turns = flow.winding(y, end)
+        return value, (end, phi, turns)
+
+    def matrix(x: np.ndarray, data: tuple[Any, ...]) -> np.ndarray:
+        return _newton_matrix(flow, data[1], data[0], free, autonomous)
+
+    start = base[free] / scale
+    if autonomous:
+        start = np.append(start, float(period_guess))
+    try:
+        found = chord_newton(start, evaluate, matrix, _least_squares, tolerance, _MAX_NEWTON)
+    except FloatingPointError:
         return None
+    if found is None:
+        return None
+    x, value, (_, phi, turns) = found
+    y, period = unknowns(x)
+    norm = float(np.abs(value).max())
     multipliers = np.linalg.eigvals(phi)
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
     label = floquet_label(multipliers, autonomous)
     return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous)
+
+
+def chord_newton(
+    x: np.ndarray,
+    evaluate: Callable[[np.ndarray, bool], tuple[np.ndarray, Any]],
+    matrix: Callable[[np.ndarray, Any], np.ndarray],
+    solve: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    tolerance: float,
+    iterations: int,
+    jac: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, Any] | None:
+    """Newton on a shooting residual whose exact matrix is dear: ``evaluate(x, fresh)``
+    gives the residual and its data (``fresh``: with Φ(T), which ``matrix(x, data)`` needs);
+    the matrix (``jac`` if given, else from the first iterate) is kept with Broyden's
+    rank-one updates while the residual at least halves a step (:data:`CHORD_RATE`) and
+    until it is a hundredth of the tolerance (:data:`CHORD_POLISH`); then the iterate is
+    evaluated fresh, and accepted only on that residual.  ``solve(matrix, value)`` gives the
+    step's −δ.  Returns (x, residual, fresh data) of the accepted iterate, or None after
+    ``iterations``."""
+    before, last, delta = math.inf, np.zeros(0), np.zeros(0)
+    x = np.array(x, dtype=float)
+    for _ in range(iterations):
+        fresh = jac is None
+        value, data = evaluate(x, fresh)
+        norm = float(np.abs(value).max())
+        if not fresh and (norm < CHORD_POLISH * tolerance or norm > CHORD_RATE * before):
+            value, data = evaluate(x, True)  # Φ at this iterate
+            norm, fresh = float(np.abs(value).max()), True
+        if fresh and norm < tolerance:
+            return x, value, data
+        if fresh:
+            jac = matrix(x, data)
+        elif len(delta):  # Broyden's update from the last step
+            assert jac is not None
+            jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
+        assert jac is not None
+        before, last = norm, value
+        delta = -solve(jac, value)
+        x = x + delta
+    return None
+
+
+def _least_squares(matrix: np.ndarray, value: np.ndarray) -> np.ndarray:
+    return np.linalg.lstsq(matrix, value, rcond=None)[0]
 
 
 def _newton_matrix(
