@@ -88,3 +88,21 @@ def test_cycles_command_json(planar, tmp_path) -> None:
     assert set(cycle["state"]) >= {"x_c", "gamma2", "beta", "beta_d", "x_c_d"}
     bad = CliRunner().invoke(app, ["cycles", str(case), "--starts", "0"])
     assert bad.exit_code == 2 and "--starts" in bad.stderr
+
+
+def test_runs_ending_at_rest_are_counted_by_verdict_whatever_the_threads() -> None:
+    """At 3 ω_c the balanced state is the only attractor (tests/test_basins.py): every run
+    rests on it, no cycle is found, and the message counts the runs by how they ended and
+    names the kind of starts.  The threads only share the runs out: one or two give the
+    same ends."""
+    from ballbalancer.transient import BasinOptions, random_starts
+    from ballbalancer.transient._cycles import transient_cycles
+
+    case = reference_case()
+    options = BasinOptions(samples=4, limit=100.0)
+    starts = random_starts(case, options)
+    one = transient_cycles(case, starts, options, "random", workers=1)
+    two = transient_cycles(case, starts, options, "random", workers=2)
+    for found in (one, two):
+        assert found.cycles == () and found.other_ends == {"equilibrium": 4}
+        assert found.message == "0 periodic orbits from 4 random starts (4 ended equilibrium)"

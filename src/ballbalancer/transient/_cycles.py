@@ -12,6 +12,8 @@ cycle branches born at Hopf points and the cycles of nearby speeds, stable and u
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -121,25 +123,44 @@ def _apart_on_planes(case: Case, angles: np.ndarray) -> bool:
     return True
 
 
+def _run_end(case: Case, start: np.ndarray, options: BasinOptions) -> Outcome | None:
+    """What the run from ``start`` ends on, a periodic end refined by shooting."""
+    run, _, _ = run_to_rest_or_repeat(case, start, options)
+    outcome = run.outcome
+    if outcome is None or outcome.kind != "periodic":
+        return outcome
+    return refine_outcome(run)
+
+
 def transient_cycles(
-    case: Case, starts: np.ndarray, options: BasinOptions, kind: str = "lattice"
+    case: Case,
+    starts: np.ndarray,
+    options: BasinOptions,
+    kind: str = "lattice",
+    workers: int | None = None,
 ) -> CycleSet:
     """The distinct periodic orbits that runs of ``case`` from the rows of ``starts`` end
     on (each run until it rests or repeats, up to ``options.limit`` s), refined by
-    shooting; ``other_ends`` counts the runs that ended otherwise."""
+    shooting; ``other_ends`` counts the runs that ended otherwise.  ``workers`` threads
+    run the runs (default: all cores; the compiled integrators release the GIL); the
+    result does not depend on their number (the ends are taken in the order of
+    ``starts``)."""
     cycles: list[Outcome] = []
     runs: list[int] = []
     ends: dict[str, int] = {}
     failed = 0
-    for y0 in starts:
-        run, _, _ = run_to_rest_or_repeat(case, y0, options)
-        outcome = run.outcome
-        if outcome is None or outcome.kind != "periodic":
-            kind = "failed" if outcome is None else outcome.kind
-            ends[kind] = ends.get(kind, 0) + 1
+    outcomes: list[Outcome | None] = []
+    if len(starts):
+        outcomes.append(_run_end(case, starts[0], options))  # compiles, before the threads
+    count = max(1, workers if workers is not None else (os.cpu_count() or 1))
+    with ThreadPoolExecutor(max_workers=count) as pool:
+        outcomes += pool.map(lambda y0: _run_end(case, y0, options), starts[1:])
+    for refined in outcomes:
+        if refined is None or refined.kind != "periodic":
+            end = "failed" if refined is None else refined.kind
+            ends[end] = ends.get(end, 0) + 1
             continue
-        refined = refine_outcome(run)
-        if refined is None or refined.multipliers is None:
+        if refined.multipliers is None:
             failed += 1
             continue
         found = _invariants(refined)
