@@ -214,3 +214,32 @@ def test_continued_in_speed_a_steady_state_passes_its_fold() -> None:
         assert abs(branch.speeds[before] - back) < 0.2
         assert abs(branch.max_whirl[-1] - branch.max_whirl[before]) > 1e-6
     assert turned == 2
+
+
+def test_a_fold_met_in_long_steps_is_passed_without_the_step_vanishing() -> None:
+    """Tried as a new user would: ``steady`` of the horizontal reference rotor (9.81 m/s²)
+    at 60 rad/s ``--to 250`` stopped on ZeroDivisionError: near the fold each failed step
+    was halved four times afresh after every success, so the steps shrank towards the
+    fold until two speeds were equal.  A step is now halved down to 1/16 of the first in
+    all; then the branch goes on by arclength.  Of the two steady states, the stable one
+    meets the fold at 83.5294 rad/s (7 steps in speed from 4.44 rad/s, none shorter than
+    1/16 of that, then arclength), turns back unstable with a real multiplier through +1
+    (|μ − 1| = 4e-4 at the turn), and the other goes on to 100 rad/s."""
+    from ballbalancer import reference_case
+
+    horizontal = {"environment.gravity": 9.81, "environment.gravity_direction": '"transverse"'}
+    case = reference_case().with_overrides({**horizontal, "operation.speed": 60.0})
+    found = steady_states(case, starts=4)
+    branches = [continue_steady(case, s.state, to=100.0, points=10) for s in found.states]
+    assert [len(b.folds) for b in branches] == [1, 0]
+    folded, onward = branches
+    assert onward.speeds[-1] == pytest.approx(100.0) and onward.status.name == "successful"
+    assert folded.status.name == "successful", folded.message
+    assert folded.folds[0] == pytest.approx(83.5294, abs=1e-3)
+    assert "7 by steps in speed" in folded.message
+    assert np.diff(folded.speeds[:7]).min() > (100.0 - 60.0) / 9 / 16 - 1e-9
+    top = int(np.argmax(folded.speeds))
+    assert set(folded.stability[:top]) == {"stable"}
+    assert set(folded.stability[top + 1 :]) == {"unstable"}
+    nearest = [np.abs(m - 1.0).min() for m in folded.multipliers]
+    assert nearest[top] < 1e-3 and nearest[top] == min(nearest)

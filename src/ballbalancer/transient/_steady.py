@@ -47,6 +47,7 @@ __all__ = [
 _SAME = 1e-6
 _SPEED = "operation.speed"
 _PAST_THE_FOLD = 8  # the fewest points continued by arclength once a step in speed fails
+_SHORTEST = 16  # a step in speed is halved down to 1/16 of the first, then arclength
 
 
 def autonomous_counterpart(case: Case) -> Case:
@@ -225,30 +226,29 @@ class SteadyBranch(ReadOnlyArrays):
 def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 20) -> SteadyBranch:
     """The steady state through ``state`` (at the case's speed) continued in speed to
     ``to`` in ``points`` equal steps, each shot from the secant prediction of the last two.
-    A step that fails is halved (to 1/16); then, from the last two states, the branch goes
-    on by pseudo-arclength shooting (:func:`~._cycle_shooting.shooting_branch`, the period
-    forced to 2π/ω), which passes a fold of the branch (the speed turns back) — for the
-    points left, or until the speed passes ``to``.  ``partial`` where a step fails there
+    A step that fails is halved, and stays so, down to 1/16 of the first; then, from the
+    last two states, the branch goes on by pseudo-arclength shooting
+    (:func:`~._cycle_shooting.shooting_branch`, the period forced to 2π/ω), which passes a
+    fold of the branch (the speed turns back) — for the points left, or until the speed
+    passes ``to``.  ``partial`` where a step fails there
     too (the state lost)."""
     speeds: list[float] = []
     rows: list[PeriodicOrbit] = []
     whirls: list[float] = []
-    speed, step = case.operation.speed, (to - case.operation.speed) / max(points - 1, 1)
+    natural = (to - case.operation.speed) / max(points - 1, 1)
+    speed, step = case.operation.speed, natural
     guess = np.asarray(state, dtype=float)
     status, message = RESULTS.successful, ""
     while len(rows) < points:
         at = case.with_overrides({_SPEED: speed})
         orbit = shoot_orbit(at, guess, 2 * math.pi / speed)
-        halvings = 0
-        while orbit is None and rows and halvings < 4:
-            step *= 0.5
-            halvings += 1
+        while orbit is None and rows and abs(step) > abs(natural) / _SHORTEST:
+            step *= 0.5  # the halved step is kept: steps that fail near a fold stay short
             speed = speeds[-1] + step
             at = case.with_overrides({_SPEED: speed})
             guess = _predict(rows, speeds, speed)
             orbit = shoot_orbit(at, guess, 2 * math.pi / speed)
         if orbit is None and len(rows) >= 2:
-            natural = (to - case.operation.speed) / max(points - 1, 1)  # before the halvings
             return _past_the_fold(case, rows, speeds, whirls, to, points, natural)
         if orbit is None:
             status = RESULTS.partial if rows else RESULTS.search_failed
