@@ -146,3 +146,22 @@ def reference_case_file():
     from pathlib import Path
 
     return Path(__file__).resolve().parent.parent / "examples" / "reference.toml"
+
+
+def test_runs_that_fail_to_integrate_are_a_status_not_an_estimate() -> None:
+    """Tried as a new user would: at 10⁷ rad/s every run blows up at once, and was counted
+    ``not_settled`` with P(balanced) = 0 and exit status 0.  A failed run is its own
+    verdict, ``failed``; with some failed the estimate is ``partial``, with all
+    ``runs_failed``: no P(balanced) (null in the JSON), exit status 1."""
+    from ballbalancer._status import RESULTS
+
+    case = reference_case().with_overrides({"operation.speed": 1e7})
+    estimate = basin_estimate(case, BasinOptions(samples=3), workers=1)
+    assert estimate.counts["failed"] == 3 and estimate.status is RESULTS.runs_failed
+    assert estimate.to_dict()["p_balanced"] is None and "3 failed" in estimate.message
+    args = ["basins", str(reference_case_file()), "--samples", "3"]
+    result = CliRunner().invoke(app, [*args, "--set", "operation.speed=1e7", "--json"])
+    assert result.exit_code == 1 and "Traceback" not in result.output
+    assert json.loads(result.stdout)["status"] == "runs_failed"
+    fine = basin_estimate(reference_case(), BasinOptions(samples=2), workers=1)
+    assert fine.status is RESULTS.successful and fine.counts["failed"] == 0

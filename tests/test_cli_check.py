@@ -86,7 +86,7 @@ def test_check_missing_file(tmp_path: Path) -> None:
 def test_check_directory(tmp_path: Path) -> None:
     result = runner.invoke(app, ["check", str(tmp_path)])
     assert result.exit_code == 2
-    assert result.stderr.startswith("error: cannot read case file")
+    assert result.stderr.startswith("error: case file") and "is a folder" in result.stderr
 
 
 def testload_case_or_exit() -> None:

@@ -89,6 +89,8 @@ def cases(draw) -> dict:
             radius = fit * draw(st.floats(0.01, 0.99))
             if 0 < radius < fit and magnitude_problem(radius, "length") is None:
                 plane["ball_radius"] = radius
+        if "ball_radius" not in plane:  # only balls with a radius touch
+            del plane["restitution"], plane["contact_stiffness"]
         planes.append(plane)
     if len(planes) == 1:
         data["balancer"] = planes[0]

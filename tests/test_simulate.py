@@ -304,7 +304,7 @@ def test_cli_json_and_errors(tmp_path) -> None:
         (["--initial", "spin=3"], "expected NAME=VALUE"),
         (["--initial", "x_c=3 kg"], "must be a length"),
         (["--ramp", "50:300"], "expected FROM:TO:DURATION"),
-        (["--method", "euler"], "IntegratorOptions.method"),
+        (["--method", "euler"], "--method"),
     ):
         bad = runner.invoke(app, ["simulate", "examples/reference.toml", "--t-end", "1", *args])
         assert bad.exit_code == 2 and message in bad.stderr and "Traceback" not in bad.output

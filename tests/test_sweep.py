@@ -374,6 +374,8 @@ def test_external_cluster_is_bit_identical_to_serial(
 
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path: Path) -> None:
+    """... and leaves no store behind (it held nothing), so the same command can be run
+    again once the scheduler is up."""
     import dask
 
     case = reference_case()
@@ -383,6 +385,7 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path: Path) -> None:
     ):
         run_sweep(case, [parse_grid(SPEED, case)], tmp_path / "c.zarr",
                   scheduler="tcp://127.0.0.1:9", progress=False)  # fmt: skip
+    assert not (tmp_path / "c.zarr").exists()
 
 
 # --- SIGKILL and resume --------------------------------------------------------------------

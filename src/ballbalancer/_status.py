@@ -31,6 +31,7 @@ class RESULTS(enum.Enum):
     max_steps_reached = "the maximum number of steps was reached"
     blow_up = "the solution grew without bound"
     interrupted = "interrupted by the user"
+    runs_failed = "every run failed to integrate (blow-up, singular mass matrix or too many steps)"
     contact_failed = "the ball contact problem had no solution at a state reached"
     contact_not_continued = (
         "not continued: the balls touch (ball_radius), and continuation follows the branches of "

@@ -77,8 +77,8 @@ def _flat_keys() -> set[str]:
 
 #: Bad command-line options: (arguments after the case file, the text the error names).
 OPTION_INPUTS: tuple[tuple[tuple[str, ...], str], ...] = (
-    (("simulate", "--t-end", "0"), "t_end"),
-    (("simulate", "--t-end", "1e300"), "t_end"),
+    (("simulate", "--t-end", "0"), "--t-end"),
+    (("simulate", "--t-end", "1e300"), "--t-end"),
     (("simulate", "--t-end", "1", "--samples", "100000000"), "samples"),
     (("simulate", "--t-end", "1", "--samples", "1"), "samples"),
     (("simulate", "--t-end", "1", "--initial", "x_c=1e300"), "--initial x_c"),

@@ -32,6 +32,7 @@ from ._design import DesignCost as DesignCost
 from ._design import DesignPoint as DesignPoint
 from ._design import DesignResult as DesignResult
 from ._design import DesignVariable as DesignVariable
+from ._design import check_design as check_design
 from ._design import design as design
 from ._design import design_cost as design_cost
 from ._equilibria import canonical_states as canonical_states

@@ -291,6 +291,8 @@ def bifurcation_curve(
         kind = "fold"
     else:
         raise ValueError(f"start.type {start.type!r}: must be 'fold' or 'hopf'")
+    if keys[0] == keys[1]:
+        raise ValueError(f"keys {keys!r}: a curve needs two different parameters")
     at = case.with_overrides({keys[0]: float(start.parameter)})
     system = _Defining(at, keys, kind, start)
     first = system.at_second(system.x0, float(system.params[system.index[1]]))

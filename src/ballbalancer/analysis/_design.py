@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from .._status import RESULTS
-from ..case import Case, CaseError
+from ..case import Case, CaseError, parameter
 from ._contact import has_contact
 from ._equilibria import find_equilibria, follow_equilibrium, station_whirl, tilt_angle
 
@@ -50,6 +50,7 @@ __all__ = [
     "DesignPoint",
     "DesignResult",
     "DesignVariable",
+    "check_design",
     "design",
     "design_cost",
 ]
@@ -221,6 +222,29 @@ class DesignCost:
     seconds: float
 
 
+def check_design(case: Case, variables: Sequence[DesignVariable], seed: int = 0) -> None:
+    """ValueError unless ``variables`` are at least one, each key once, each a whole
+    number where the registry counts (balls), with both ends values the case can take,
+    and ``seed`` a whole number from 0 to 2³² − 1 (SciPy's seeds)."""
+    if not variables:
+        raise ValueError("design: give at least one variable to vary")
+    keys = [v.key for v in variables]
+    for key in keys:
+        if keys.count(key) > 1:
+            raise ValueError(f"design variable {key}: varied twice; give each key once")
+    for v in variables:
+        if parameter(v.key).kind == "count" and not v.integer:
+            raise ValueError(f"design variable {v.key}: a whole number; vary it as A..B")
+        for end in (v.low, v.high):
+            value: float | int = int(end) if v.integer else end
+            try:
+                case.with_overrides({v.key: value})
+            except (CaseError, ValueError) as exc:
+                raise ValueError(f"design variable {v.key} = {value!r}: {exc}") from None
+    if not (isinstance(seed, int) and 0 <= seed < 2**32):
+        raise ValueError(f"design seed {seed!r}: must be a whole number from 0 to 2**32 - 1")
+
+
 def design_cost(
     case: Case,
     variables: Sequence[DesignVariable],
@@ -237,6 +261,7 @@ def design_cost(
     :class:`DesignCost`), from one design timed at the middle of the box."""
     import time
 
+    check_design(case, variables)
     bound = 0.05 * case.rotor.eccentricity if limit is None else float(limit)
     middle = np.array([0.5 * (v.low + v.high) for v in variables])
     speeds = np.asarray(band, dtype=float)
@@ -301,8 +326,7 @@ def design(
 
     if objective not in OBJECTIVES:
         raise ValueError(f"objective {objective!r}: must be one of {', '.join(OBJECTIVES)}")
-    if not variables:
-        raise ValueError("design: give at least one variable to vary")
+    check_design(case, variables, seed)
     speeds = np.asarray(band, dtype=float)
     bound = 0.05 * case.rotor.eccentricity if limit is None else float(limit)
     if not bound > 0:

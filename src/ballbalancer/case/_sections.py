@@ -403,6 +403,15 @@ class Balancer(Section):
             return
         self._require(("ball_mass", "track_radius", "tilt", "ball_damping"), "")
         if self.ball_radius is None:
+            for name in ("restitution", "contact_stiffness"):
+                if getattr(self, name) is not None:
+                    raise CaseError(
+                        self.section,
+                        name,
+                        raw[name],
+                        "needs ball_radius: only balls with a radius touch",
+                        detail="give ball_radius, or leave this out for point-mass balls",
+                    )
             return
         fit = self.track_radius * (math.sin(math.pi / self.balls) if self.balls > 1 else 1.0)
         if not self.ball_radius < fit:

@@ -8,6 +8,7 @@ this package and register it below.
 
 from __future__ import annotations
 
+import os
 from typing import Annotated
 
 import typer
@@ -74,6 +75,40 @@ app.command("demo")(demo)
 app.command("compile")(compile_command)
 
 
+#: Set (to anything) to have an unexpected error's traceback on stderr, not in a file.
+TRACEBACK_VARIABLE = "BALLBALANCER_TRACEBACK"
+
+
 def main() -> None:
-    """Run the command-line interface (the ``ballbalancer`` console script)."""
-    app(prog_name="ballbalancer")
+    """Run the command-line interface (the ``ballbalancer`` console script).  Bad input
+    ends in exit status 2 with a message (:func:`._common.fail`); an unexpected error is a
+    bug: it is said so in one line, exit status 1, its traceback written to a file."""
+    try:
+        app(prog_name="ballbalancer")
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_VARIABLE):
+            raise
+        _report_bug(exc)
+        raise SystemExit(1) from None
+
+
+def _report_bug(exc: Exception) -> None:
+    """``error: …`` on stderr for an unexpected exception, its traceback kept in a file."""
+    import tempfile
+    import traceback
+
+    try:
+        with tempfile.NamedTemporaryFile(
+            "w", prefix="ballbalancer-error-", suffix=".txt", delete=False
+        ) as file:
+            traceback.print_exception(exc, file=file)
+        where = f"its traceback is in {file.name}"
+    except OSError:
+        traceback.print_exception(exc)
+        where = "its traceback is above"
+    typer.echo(
+        f"error: an internal error, {type(exc).__name__}: {exc} — a bug in ballbalancer, not "
+        f"in the input; {where}. Please report it (set {TRACEBACK_VARIABLE}=1 to see it "
+        "here).",
+        err=True,
+    )

@@ -13,13 +13,14 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
+from .._status import RESULTS
 from ._common import (
     EXIT_INTERRUPTED,
     SPEED_UNITS,
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -38,15 +39,28 @@ __all__ = ["basins"]
 _TIMED_FROM = 50  # runs in all from which one run is timed before the work starts
 
 
+def _as_option(message: str) -> str:
+    """A :class:`BasinOptions` message in the words of the command line: ``basin option
+    t_end`` is ``--t-end``."""
+    if not message.startswith("basin option "):
+        return message
+    name, _, rest = message.removeprefix("basin option ").partition(" ")
+    return f"--{name.replace('_', '-')} {rest}"
+
+
 def _estimate_table(estimate: BasinEstimate) -> Table:
     low, high = estimate.interval
     table = Table(title=f"P(balanced) from {len(estimate.verdicts)} random ball positions")
     table.add_column("quantity")
     table.add_column("value", justify="right")
-    table.add_row("P(balanced)", f"{estimate.p_balanced:.4g}")
-    table.add_row(f"{estimate.options.confidence:.0%} interval (Wilson)", f"{low:.4g} … {high:.4g}")
+    estimated = estimate.status is not RESULTS.runs_failed  # else no estimate to show
+    table.add_row("P(balanced)", f"{estimate.p_balanced:.4g}" if estimated else "—")
+    interval = f"{low:.4g} … {high:.4g}" if estimated else "—"
+    table.add_row(f"{estimate.options.confidence:.0%} interval (Wilson)", interval)
     for verdict, count in estimate.counts.items():
-        table.add_row(f"runs ending {verdict.replace('_', ' ')}", str(count))
+        words = verdict.replace("_", " ")
+        label = "runs whose integration failed" if verdict == "failed" else f"runs ending {words}"
+        table.add_row(label, str(count))
     table.add_row(escape("mean time to a verdict [s]"), f"{estimate.end_times.mean():.4g}")
     return table
 
@@ -105,7 +119,9 @@ def basins(
     units: SpeedUnitsOption = None,
     plot: Annotated[
         Path | None,
-        typer.Option("--plot", help="With a one-axis --grid: P(balanced) against it (PNG, SVG)."),
+        typer.Option(
+            "--plot", help="With a one-axis --grid: P(balanced) against it (PNG, SVG or PDF)."
+        ),
     ] = None,
     allow_long: Annotated[
         bool,
@@ -120,17 +136,19 @@ def basins(
     from ..transient import BasinOptions, basin_estimate
 
     loaded = load_case_or_exit(case, overrides)
+    shown = speed_units(units, case)
     try:
         options = BasinOptions(samples, t_end, limit, seed, rotor_spread)
     except ValueError as exc:
-        fail(str(exc).replace("basin option ", "--").replace("_", "-", 1))
+        fail(_as_option(str(exc)))
+    if workers is not None and workers < 0:
+        fail(f"--workers {workers}: must be a whole number >= 0 (0: serial)")
     if grid:
         if out is None:
             fail("--grid needs --out PATH.zarr (the store that a --resume continues)")
         if plot is not None and len(grid) != 1:
             fail(f"--plot: P(balanced) is drawn against one --grid axis, not {len(grid)}")
-        check_output_file(plot, "--plot")
-        shown = speed_units(units, case)
+        check_outputs(case, ("--out", out, "Zarr"), ("--plot", plot, "figure"))
         _check_cost(loaded, options, _grid_points(loaded, grid), workers, allow_long)
         _basin_sweep(loaded, grid, out, options, resume, workers, scheduler, shown, plot)
         return
@@ -158,14 +176,20 @@ def basins(
                 progress=lambda done, total: bar.update(task, completed=done),
             )
     except ValueError as exc:
-        fail(str(exc))
+        fail(_as_option(str(exc)))
     except KeyboardInterrupt:
         console.print("interrupted: nothing kept (a --grid run with --out can be resumed)")
         raise typer.Exit(code=EXIT_INTERRUPTED) from None
     if as_json:
-        typer.echo(json.dumps({**estimate.to_dict(), "status": "successful"}, indent=2))
-        return
-    console.print(_estimate_table(estimate))
+        typer.echo(json.dumps(estimate.to_dict(), indent=2))
+    else:
+        console.print(_estimate_table(estimate))
+        status = estimate.status
+        console.print(
+            f"status: {status.name} — {estimate.message}", highlight=False, soft_wrap=True
+        )
+    if estimate.status is RESULTS.runs_failed:
+        raise typer.Exit(code=1)
 
 
 def _grid_points(loaded: Case, grid: list[str]) -> int:

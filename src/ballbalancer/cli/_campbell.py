@@ -17,7 +17,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -51,7 +51,7 @@ def campbell_command(
     ] = None,
     plot: Annotated[
         Path | None,
-        typer.Option("--plot", help="Write the diagram and its damping ratios (PNG, SVG)."),
+        typer.Option("--plot", help="Write the diagram and its damping ratios (PNG, SVG or PDF)."),
     ] = None,
     units: SpeedUnitsOption = None,
     modes: Annotated[
@@ -62,7 +62,7 @@ def campbell_command(
     ] = None,
     modes_plot: Annotated[
         Path | None,
-        typer.Option("--modes-plot", help="With --modes: draw the mode shapes (PNG, SVG)."),
+        typer.Option("--modes-plot", help="With --modes: draw the mode shapes (PNG, SVG or PDF)."),
     ] = None,
 ) -> None:
     """Campbell diagram: the natural frequencies (fixed frame) and damping ratios of the
@@ -76,11 +76,14 @@ def campbell_command(
         fail(f"--state {state!r}: must be one of {', '.join(_STATES)}")
     if not 2 <= points <= 10_000:
         fail(f"--points {points}: must be a whole number from 2 to 10000")
-    check_output_file(out, "--out")
-    check_output_file(plot, "--plot")
     if modes_plot is not None and modes is None:
         fail("--modes-plot draws the modes of --modes: give --modes SPEED")
-    check_output_file(modes_plot, "--modes-plot")
+    check_outputs(
+        case,
+        ("--out", out, "NetCDF"),
+        ("--plot", plot, "figure"),
+        ("--modes-plot", modes_plot, "figure"),
+    )
     try:
         at = None if modes is None else parse_parameter_value("operation.speed", modes, "--modes")
         speeds = parse_speed_grid(start, stop, points)

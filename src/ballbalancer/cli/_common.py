@@ -31,12 +31,15 @@ from ..case import (
 __all__ = [
     "EXIT_INTERRUPTED",
     "EXIT_INVALID",
+    "OUTPUT_SUFFIXES",
     "CaseArgument",
     "SPEED_UNITS",
     "SetOption",
     "SpeedUnitsOption",
     "check_output_file",
     "check_output_folder",
+    "check_output_store",
+    "check_outputs",
     "derived_table",
     "fail",
     "first_use",
@@ -109,6 +112,17 @@ def fail(message: str) -> NoReturn:
     raise typer.Exit(code=EXIT_INVALID)
 
 
+#: The names each kind of output file takes: its format is fixed by the command (a figure's
+#: by the suffix), so the name must say it.
+OUTPUT_SUFFIXES: dict[str, tuple[str, ...]] = {
+    "figure": (".png", ".svg", ".pdf"),
+    "NetCDF": (".nc",),
+    "HTML": (".html", ".htm"),
+    "CSV": (".csv",),
+    "Zarr": (".zarr",),
+}
+
+
 def _writable_folder(folder: Path, option: str, path: Path) -> None:
     """Exit 2 unless a file can be created in the existing ``folder`` (tried with a
     temporary file, removed at once)."""
@@ -119,18 +133,71 @@ def _writable_folder(folder: Path, option: str, path: Path) -> None:
         fail(f"{option} {path}: cannot write in the folder {folder} ({exc.strerror or exc})")
 
 
-def check_output_file(path: Path | None, option: str) -> None:
-    """Before any work: exit 2 unless the file ``path`` can be written (its folder exists
-    and takes files; a folder of that name cannot be overwritten).  An existing file is
+def _named(path: Path, option: str, kind: str) -> Path:
+    """The folder ``path`` goes in, after exit 2 unless it names a file or store of
+    ``kind`` in an existing folder."""
+    if path.name in ("", ".", ".."):
+        fail(f"{option} {str(path)!r}: give the name of the {kind} file to write")
+    folder = path.parent
+    if folder.exists() and not folder.is_dir():
+        fail(f"{option} {path}: {folder} is a file, not a folder")
+    if not folder.is_dir():
+        fail(f"{option} {path}: the folder {folder} does not exist; create it first")
+    return folder
+
+
+def _suffix(path: Path, option: str, kind: str) -> None:
+    suffixes = OUTPUT_SUFFIXES[kind]
+    if path.suffix.lower() not in suffixes:
+        fail(f"{option} {path}: a {kind} file's name ends in {' or '.join(suffixes)}")
+
+
+def check_output_file(path: Path | None, option: str, kind: str) -> None:
+    """Before any work: exit 2 unless the file ``path`` can be written as ``kind`` (a key
+    of :data:`OUTPUT_SUFFIXES`): its name ends in one of the kind's suffixes, its folder
+    exists and takes files, and no folder has its name.  An existing file is
     overwritten.  Nothing is written."""
     if path is None:
         return
     if path.is_dir():
         fail(f"{option} {path}: is a folder; give the path of a file to write")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        fail(f"{option} {path}: the folder {folder} does not exist; create it first")
+    folder = _named(path, option, kind)
+    _suffix(path, option, kind)
     _writable_folder(folder, option, path)
+
+
+def check_output_store(path: Path | None, option: str) -> None:
+    """Before any work: exit 2 unless ``path`` can be a Zarr store (a folder): its name ends
+    in .zarr, its folder exists and takes files, and no file has its name (an existing
+    store is the sweep's to resume or refuse).  Nothing is written."""
+    if path is None:
+        return
+    if path.exists() and not path.is_dir():
+        fail(f"{option} {path}: is a file, not a Zarr store; give another path")
+    folder = _named(path, option, "Zarr")
+    _suffix(path, option, "Zarr")
+    _writable_folder(folder, option, path)
+
+
+def check_outputs(case: Path | None, *outputs: tuple[str, Path | None, str]) -> None:
+    """Before any work: each output (option, path, kind) can be written
+    (:func:`check_output_file`, or :func:`check_output_store` for ``"Zarr"``), none of
+    them is the case file ``case``, and no two are one path."""
+    source = None if case is None else case.resolve()
+    seen: dict[Path, str] = {}
+    for option, path, kind in outputs:
+        if path is None:
+            continue
+        where = path.resolve()
+        if where == source:
+            fail(f"{option} {path}: is the case file; give another path to write")
+        if where in seen:
+            fail(f"{option} {path}: is also the {seen[where]} path; give each output its own")
+        seen[where] = option
+        if kind == "Zarr":
+            check_output_store(path, option)
+        else:
+            check_output_file(path, option, kind)
 
 
 def check_output_folder(path: Path, option: str) -> None:
@@ -168,6 +235,8 @@ def load_case_or_exit(
         parsed = overrides
     else:
         parsed = parse_set_options(overrides)
+    if Path(path).is_dir():
+        fail(f"case file {str(path)!r}: is a folder; give the path of a TOML case file")
     try:
         case = Case.from_toml(path)
     except CaseError as exc:

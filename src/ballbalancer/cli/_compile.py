@@ -35,8 +35,8 @@ def compile_command(
         list[str] | None,
         typer.Option(
             "--task",
-            help="equilibria, simulate, continue or drive (a motor-driven run-up; repeatable; "
-            "default all).",
+            help="equilibria, simulate, continue, drive (a motor-driven run-up), contact, "
+            "drive+contact or cycles (repeatable; default all).",
         ),
     ] = None,
     case: Annotated[

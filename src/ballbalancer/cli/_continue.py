@@ -17,7 +17,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -75,7 +75,7 @@ def continue_command(
     ] = None,
     plot: Annotated[
         Path | None,
-        typer.Option("--plot", help="With --second: draw the curves (PNG, SVG)."),
+        typer.Option("--plot", help="With --second: draw the curves (PNG, SVG or PDF)."),
     ] = None,
     chart: Annotated[
         int,
@@ -89,13 +89,14 @@ def continue_command(
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(out, "--out")
     if (plot is not None or chart) and second is None:
         fail("--plot and --chart draw the curves of --second: give --second KEY=LOW:HIGH")
     if chart < 0 or chart == 1 or chart > 200:
         fail(f"--chart {chart}: must be 0 (none) or a grid size from 2 to 200")
-    check_output_file(plot, "--plot")
+    check_outputs(case, ("--out", out, "NetCDF"), ("--plot", plot, "figure"))
     span = None if second is None else parse_span(second, "--second")
+    if span is not None and span[0] == param:
+        fail(f"--second {second}: must be another parameter than --param {param}")
     try:
         low = parse_parameter_value(param, start, "--from")
         high = parse_parameter_value(param, stop, "--to")

@@ -17,7 +17,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -73,7 +73,7 @@ def cycles(
         Path | None,
         typer.Option(
             "--plot",
-            help="Write the figure (PNG, SVG): the Floquet multipliers, or with --param the "
+            help="Write the figure (PNG, SVG or PDF): the Floquet multipliers, or with --param the "
             "bifurcation diagram with the cycle branches.",
         ),
     ] = None,
@@ -94,7 +94,7 @@ def cycles(
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(plot, "--plot")
+    check_outputs(case, ("--plot", plot, "figure"))
     ranged = param is not None or start is not None or stop is not None
     if points is None:
         points = 20 if ranged else 60
@@ -107,6 +107,10 @@ def cycles(
         return
     if not 1 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 1 to 10000")
+    from ..transient import MAX_T_END
+
+    if not (math.isfinite(limit) and 0 < limit <= MAX_T_END):
+        fail(f"--limit {limit!r}: must be a time > 0 and <= {MAX_T_END:g} s")
     chosen = _ways(ways)
     shares = _shares(nearby) if "nearby" in chosen else ()
     if not (0 < window < 1):

@@ -48,7 +48,7 @@ def _derive_or_exit(
     if not 1 <= n_balls <= MAX_BALLS:
         fail(f"--balls {n_balls}: must be a whole number from 1 to {MAX_BALLS}")
     try:
-        checked = check_frame(frame or FRAMES[0], f"--frame {frame!r}")
+        checked = check_frame(FRAMES[0] if frame is None else frame, f"--frame {frame!r}")
     except ValueError as exc:
         fail(str(exc))
     return derive_model(n_balls, route=route, torsional_damping_frame=checked)  # type: ignore[arg-type]

@@ -15,7 +15,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -47,10 +47,12 @@ def _variable(text: str) -> DesignVariable:
         )
     try:
         if ".." in span:
-            first, last = (int(v) for v in span.split("..", 1))
             if parameter(key).kind != "count":
                 fail(f"--vary {text!r}: {key} is not a whole number; write {key}=LOW:HIGH")
-            return DesignVariable(key, float(first), float(last), integer=True)
+            ends = [v.strip() for v in span.split("..", 1)]
+            if not all(v.isdigit() for v in ends):
+                fail(f"--vary {text!r}: A..B takes whole numbers, e.g. {key}=2..6")
+            return DesignVariable(key, float(ends[0]), float(ends[1]), integer=True)
         low, high = parse_bounds(key, span, "--vary")
         return DesignVariable(key, low, high)
     except (CaseError, ValueError) as exc:
@@ -108,12 +110,16 @@ def design_command(
 
     One design, the middle of the box, is first timed: a run estimated over 10 s is
     announced, and one over an hour is refused unless --allow-long is given."""
-    from ..analysis import OBJECTIVES, design
+    from ..analysis import OBJECTIVES, check_design, design
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(plot, "--plot")
+    check_outputs(case, ("--plot", plot, "figure"))
     variables = [_variable(text) for text in vary]
+    try:
+        check_design(loaded, variables, seed)
+    except ValueError as exc:
+        fail(str(exc).replace("design variable ", "--vary ").replace("design seed", "--seed"))
     if objective not in OBJECTIVES:
         fail(f"--objective {objective!r}: must be one of {', '.join(OBJECTIVES)}")
     for name, value, low in (

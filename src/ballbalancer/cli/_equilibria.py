@@ -80,7 +80,7 @@ def equilibria(
     units: SpeedUnitsOption = None,
 ) -> None:
     """Find every equilibrium of a case and its stability."""
-    from ..analysis import find_equilibria
+    from ..analysis import MARGINAL_TOLERANCE, find_equilibria
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
@@ -91,6 +91,17 @@ def equilibria(
     else:
         console = wide_console()
         console.print(equilibria_table(found, shown))
+        for k, e in enumerate(found.equilibria, start=1):
+            if e.stability.label == "marginal" and e.stability.max_real > 0:
+                console.print(
+                    f"#{k} marginal: max Re λ = {e.stability.max_real:.4g} 1/s is within the "
+                    f"eigen-solve's resolution, ±{e.stability.tolerance:.3g} 1/s "
+                    f"({MARGINAL_TOLERANCE:g} of its largest |λ|, "
+                    f"{np.abs(e.stability.eigenvalues).max():.3g} 1/s): the case's scales are "
+                    "too far apart to tell its stability",
+                    highlight=False,
+                    soft_wrap=True,
+                )
         console.print(
             f"status: {found.status.name} — {found.message} ({found.wall_time * 1e3:.1f} ms)"
         )

@@ -19,8 +19,8 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
     check_output_folder,
+    check_outputs,
     derived_table,
     fail,
     first_use,
@@ -101,7 +101,7 @@ def report(
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(output, "--output")
+    check_outputs(case, ("--output", output, "HTML"))
     if (start is None) != (stop is None):
         fail("--from and --to go together (the speed range of the curves)")
     try:

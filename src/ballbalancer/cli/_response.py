@@ -19,7 +19,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -52,7 +52,7 @@ def response_command(
     ] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Write the curve as NetCDF.")] = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", help="Write the figure (PNG, SVG).")
+        Path | None, typer.Option("--plot", help="Write the figure (PNG, SVG or PDF).")
     ] = None,
     units: SpeedUnitsOption = None,
 ) -> None:
@@ -64,8 +64,9 @@ def response_command(
     shown = speed_units(units, case)
     if not 2 <= points <= 100_000:
         fail(f"--points {points}: must be a whole number from 2 to 100000")
-    for path, option in ((csv_path, "--csv"), (out, "--out"), (plot, "--plot")):
-        check_output_file(path, option)
+    check_outputs(
+        case, ("--csv", csv_path, "CSV"), ("--out", out, "NetCDF"), ("--plot", plot, "figure")
+    )
     try:
         speeds = parse_speed_grid(start, stop, points)
         limit = None

@@ -25,7 +25,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -138,13 +138,30 @@ def simulate(
     seconds or more shows its progress; Ctrl-C stops it, keeping in --out what it reached,
     and --resume finishes it."""
     from ..analysis import has_contact
-    from ..transient import IntegratorOptions, SpeedProfile, read_run, refine_outcome, resume_run
+    from ..transient import (
+        MAX_T_END,
+        IntegratorOptions,
+        SpeedProfile,
+        read_run,
+        refine_outcome,
+        resume_run,
+    )
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(out, "--out")
-    if resume and (out is None or not out.is_file()):
-        fail(f"--resume: give the --out file of the interrupted run (--out {out}: no such file)")
+    check_outputs(case, ("--out", out, "NetCDF"))
+    for option, value in (("--t-end", t_end), ("--until-settled", until_settled)):
+        if value is not None and not (math.isfinite(value) and 0 < value <= MAX_T_END):
+            fail(f"{option} {value!r}: must be a time > 0 and <= {MAX_T_END:g} s")
+    if until_settled is not None and until_settled < t_end:
+        fail(
+            f"--until-settled: until-settled limit = {until_settled!r} s: must be a time >= "
+            f"--t-end = {t_end!r} s (the longest run in all)"
+        )
+    if resume and out is None:
+        fail("--resume: give --out, the file of the interrupted run")
+    if resume and out is not None and not out.is_file():
+        fail(f"--resume: --out {out}: no such file (the interrupted run's --out)")
     if resume and until_settled is not None:
         fail("--resume: an --until-settled run is not resumed; run it again")
     try:
@@ -166,7 +183,11 @@ def simulate(
                     loaded, t_end, values, profile, samples, options, until_settled, allow_long
                 )
     except (CaseError, ValueError) as exc:
-        fail(str(exc))
+        fail(
+            str(exc)
+            .replace("IntegratorOptions.rtol =", "--rtol")
+            .replace("IntegratorOptions.method =", "--method")
+        )
     except KeyboardInterrupt:  # outside the compiled integrator: nothing to keep
         Console(stderr=True).print("interrupted: nothing kept")
         raise typer.Exit(code=EXIT_INTERRUPTED) from None

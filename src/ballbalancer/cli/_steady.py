@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -16,7 +17,7 @@ from ._common import (
     CaseArgument,
     SetOption,
     SpeedUnitsOption,
-    check_output_file,
+    check_outputs,
     fail,
     first_use,
     load_case_or_exit,
@@ -43,12 +44,17 @@ def steady(
         str | None,
         typer.Option("--to", help="Continue every steady state in speed to this (rad/s or rpm)."),
     ] = None,
-    points: Annotated[int, typer.Option("--points", help="With --to: speeds per branch.")] = 20,
+    points: Annotated[
+        int | None,
+        typer.Option(
+            "--points", help="With --to: speeds per branch [default: 20].", show_default=False
+        ),
+    ] = None,
     overrides: SetOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the JSON contract.")] = False,
     plot: Annotated[
         Path | None,
-        typer.Option("--plot", help="Write the Floquet multipliers' figure (PNG, SVG)."),
+        typer.Option("--plot", help="Write the Floquet multipliers' figure (PNG, SVG or PDF)."),
     ] = None,
     units: SpeedUnitsOption = None,
 ) -> None:
@@ -60,11 +66,14 @@ def steady(
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
-    check_output_file(plot, "--plot")
+    check_outputs(case, ("--plot", plot, "figure"))
     if not 0 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 0 to 10000")
     if not 1 <= relax <= 100_000:
         fail(f"--relax {relax}: must be a whole number of periods from 1 to 100000")
+    if points is not None and to is None:
+        fail(f"--points {points}: goes with --to (the speeds of each branch)")
+    points = 20 if points is None else points
     if not 2 <= points <= 1000:
         fail(f"--points {points}: must be a whole number from 2 to 1000")
     try:
@@ -73,6 +82,8 @@ def steady(
         fail(str(exc))
     if target is not None and not target > 0:
         fail(f"--to {to!r}: must be a speed > 0")
+    if target is not None and math.isclose(target, loaded.operation.speed, rel_tol=1e-12):
+        fail(f"--to {to!r}: is the case's own speed; give the other end of the range")
     with step_bar("steady") as bar:
         task = bar.add_task("starting", total=None)
         try:

@@ -13,7 +13,14 @@ from rich.console import Console
 
 from .._status import RESULTS
 from ..case import CaseError
-from ._common import EXIT_INTERRUPTED, CaseArgument, SetOption, fail, load_case_or_exit
+from ._common import (
+    EXIT_INTERRUPTED,
+    CaseArgument,
+    SetOption,
+    check_outputs,
+    fail,
+    load_case_or_exit,
+)
 from ._estimate import announce, check_fits
 
 if TYPE_CHECKING:
@@ -93,6 +100,7 @@ def sweep(
     from ..sweep import parse_grid
 
     loaded = load_case_or_exit(case, overrides)
+    check_outputs(case, ("--out", out, "Zarr"))
     if not grid:
         fail("give at least one --grid KEY=SPEC, e.g. --grid operation.speed=50:500:100")
     try:

@@ -65,9 +65,9 @@ def parse_ramp(text: str) -> SpeedProfile:
     parts = text.split(":")
     if len(parts) != 3:
         raise ValueError(f"--ramp {text!r}: expected FROM:TO:DURATION, e.g. '50:300:10'")
-    start = _value(parts[0], "angular_speed", "--ramp FROM")
-    end = _value(parts[1], "angular_speed", "--ramp TO")
-    duration = _value(parts[2], "time", "--ramp DURATION")
+    start = _value(parts[0], "angular_speed", "--ramp FROM", zero_allowed=False)
+    end = _value(parts[1], "angular_speed", "--ramp TO", zero_allowed=False)
+    duration = _value(parts[2], "time", "--ramp DURATION", zero_allowed=False)
     if start <= 0 or end <= 0 or duration <= 0:
         raise ValueError(f"--ramp {text!r}: speeds and duration must be > 0")
     from ..transient import SpeedProfile
@@ -117,10 +117,11 @@ def parse_positive(text: str, dimension: str, option: str) -> float:
     return value
 
 
-def _value(text: str, dimension: str, option: str) -> float:
-    """``text`` in SI, inside the physically meaningful magnitudes of ``dimension``."""
+def _value(text: str, dimension: str, option: str, zero_allowed: bool = True) -> float:
+    """``text`` in SI, inside the physically meaningful magnitudes of ``dimension`` (0
+    too, where ``zero_allowed``)."""
     value = to_si(text.strip(), dimension=dimension, section=None, key=option)
-    problem = magnitude_problem(value, dimension)
+    problem = magnitude_problem(value, dimension, zero_allowed)
     if problem is not None:
         raise CaseError(None, option, text.strip(), problem)
     return value

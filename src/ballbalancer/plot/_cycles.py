@@ -77,10 +77,14 @@ def plot_floquet(
     labels: Sequence[str] | None = None,
 ) -> Figure:
     """Floquet multipliers in the complex plane against the unit circle, one marker set
-    per orbit (``multipliers``: one array, or one per orbit, named by ``labels``); a
-    multiplier outside the circle makes its orbit unstable."""
+    per orbit (``multipliers``: one array, or one per orbit, named by ``labels``; none:
+    the circle alone, saying so); a multiplier outside the circle makes its orbit
+    unstable."""
     fig, ax = new_axes(ax, (4.8, 4.6))
-    sets = [np.asarray(multipliers)] if np.ndim(multipliers) == 1 else list(multipliers)
+    if len(multipliers) == 0:
+        sets: list[np.ndarray] = []
+    else:
+        sets = [np.asarray(multipliers)] if np.ndim(multipliers) == 1 else list(multipliers)
     angle = np.linspace(0.0, 2 * math.pi, 361)
     ax.plot(np.cos(angle), np.sin(angle), color="0.5", lw=1)
     markers = "o^sDv<>p"
@@ -100,7 +104,10 @@ def plot_floquet(
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("Re μ [–]")
     ax.set_ylabel("Im μ [–]")
-    ax.legend(fontsize=8)
+    if sets:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.0, 0.5, "no periodic orbits", ha="center", va="center")
     ax.set_title("Floquet multipliers and the unit circle")
     return fig
 

@@ -46,7 +46,7 @@ from ..plot import (
     plot_response,
     plot_time_history,
 )
-from ..transient import IntegratorOptions, SpeedProfile, Trajectory, simulate
+from ..transient import MAX_T_END, IntegratorOptions, SpeedProfile, Trajectory, simulate
 from ._periodic import basins_section, cycles_section, outcome_section
 
 __all__ = [
@@ -269,8 +269,10 @@ class ReportOptions:
             )
         if self.speeds is not None and not 0 < self.speeds[0] < self.speeds[1]:
             raise ValueError(f"report speeds {self.speeds!r}: need 0 < low < high (rad/s)")
-        if not (math.isfinite(self.duration) and self.duration > 0):
-            raise ValueError(f"report duration {self.duration!r} s: must be > 0")
+        if not (math.isfinite(self.duration) and 0 < self.duration <= MAX_T_END):
+            raise ValueError(
+                f"report duration {self.duration!r} s: must be > 0 and <= {MAX_T_END:g} s"
+            )
         for name in ("exaggerate", "tilt_exaggerate"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):

@@ -17,6 +17,7 @@ import functools
 import itertools
 import math
 import os
+import shutil
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -235,12 +236,17 @@ def run_sweep(
         store = SweepStore.create(
             path, case, axes, points, analysis.fields, analysis.name, analysis.settings
         )
-    with store.writer_lock():
-        damaged = 0
-        if resume:
-            store.remove_partial_files()
-            damaged = store.verify_done()
-        result = _fill(case, axes, store, mode, n_workers, scheduler, progress, analysis)
+    try:
+        with store.writer_lock():
+            damaged = 0
+            if resume:
+                store.remove_partial_files()
+                damaged = store.verify_done()
+            result = _fill(case, axes, store, mode, n_workers, scheduler, progress, analysis)
+    except ConnectionError:
+        if not resume:  # the store just made holds nothing yet: leave no trace of it
+            shutil.rmtree(path, ignore_errors=True)
+        raise
     if damaged:
         message = f"{result.message}; {damaged} damaged chunks were found and computed again"
         result = dataclasses.replace(result, message=message)

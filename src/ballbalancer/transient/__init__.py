@@ -38,6 +38,7 @@ from ._outcome import run_outcome as run_outcome
 from ._profile import SpeedProfile as SpeedProfile
 from ._resume import read_run as read_run
 from ._resume import resume_run as resume_run
+from ._setup import MAX_T_END as MAX_T_END
 from ._setup import default_ball_angles as default_ball_angles
 from ._setup import initial_state as initial_state
 from ._setup import state_scales as state_scales

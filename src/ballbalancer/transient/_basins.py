@@ -13,7 +13,10 @@ verdict (:func:`~ballbalancer.transient.run_outcome`):
 * ``other_equilibrium``: at rest on a stable or marginal equilibrium that is not;
 * ``periodic``: on a periodic orbit (the balls circulate or oscillate);
 * ``not_settled``: none of these by ``limit`` seconds (an unstable equilibrium the run
-  rests near is left in time, so it is no verdict).
+  rests near is left in time, so it is no verdict);
+* ``failed``: the integration failed (the solution grew without bound, the mass matrix
+  lost its definiteness, …): a numerical failure, not an end of the motion, so an
+  estimate with failed runs has the status ``partial`` (``runs_failed`` if all failed).
 
 P(balanced) = k/N with Wilson's score interval (Wilson, J. Am. Stat. Assoc. 22 (1927)
 209–212; Brown, Cai & DasGupta, Stat. Sci. 16 (2001) 101–133), which stays inside [0, 1]
@@ -34,9 +37,10 @@ from typing import Any
 import numpy as np
 
 from .._results import ReadOnlyArrays
+from .._status import RESULTS
 from ..analysis import MapField, is_balanced, scales_of
 from ..case import Case
-from ._setup import initial_state
+from ._setup import MAX_T_END, blow_up_bounds, initial_state, state_scales
 from ._simulate import simulate
 from ._trajectory import IntegratorOptions, Trajectory
 
@@ -53,7 +57,7 @@ __all__ = [
 ]
 
 #: The verdict of a run, in the order of ``BasinEstimate.verdicts``' codes.
-VERDICTS: tuple[str, ...] = ("balanced", "other_equilibrium", "periodic", "not_settled")
+VERDICTS: tuple[str, ...] = ("balanced", "other_equilibrium", "periodic", "not_settled", "failed")
 
 #: The fields of one basin estimate (the variables of a ``basins`` sweep store).
 BASIN_FIELDS: tuple[MapField, ...] = (
@@ -85,7 +89,8 @@ class BasinOptions:
         checks = {
             "samples": isinstance(self.samples, int) and 1 <= self.samples <= 10_000_000,
             "t_end": math.isfinite(self.t_end) and self.t_end > 0,
-            "limit": math.isfinite(self.limit) and self.limit >= self.t_end,
+            "limit": math.isfinite(self.limit) and self.t_end <= self.limit <= MAX_T_END,
+            "seed": isinstance(self.seed, int) and self.seed >= 0,
             "rotor_spread": math.isfinite(self.rotor_spread) and self.rotor_spread >= 0,
             "confidence": 0 < self.confidence < 1,
             "rtol": 1e-14 <= self.rtol < 1,
@@ -93,7 +98,8 @@ class BasinOptions:
         allowed = {
             "samples": "a whole number from 1 to 10⁷",
             "t_end": "a time > 0 s",
-            "limit": f"a time ≥ t_end = {self.t_end!r} s",
+            "limit": f"a time ≥ t_end = {self.t_end!r} s and ≤ {MAX_T_END:g} s",
+            "seed": "a whole number ≥ 0",
             "rotor_spread": "a number ≥ 0",
             "confidence": "between 0 and 1",
             "rtol": "from 1e-14 to below 1",
@@ -132,11 +138,37 @@ class BasinEstimate(ReadOnlyArrays):
         balanced = int(np.sum(self.verdicts == 0))
         return wilson_interval(balanced, len(self.verdicts), self.options.confidence)
 
+    @property
+    def status(self) -> RESULTS:
+        """``successful``; ``partial`` if some runs failed to integrate, ``runs_failed``
+        if all did."""
+        failed = self.counts["failed"]
+        if failed == 0:
+            return RESULTS.successful
+        return RESULTS.runs_failed if failed == len(self.verdicts) else RESULTS.partial
+
+    @property
+    def message(self) -> str:
+        """What the runs ended on, and how many failed to integrate."""
+        ended = ", ".join(f"{n} {v.replace('_', ' ')}" for v, n in self.counts.items() if n)
+        message = f"{len(self.verdicts)} runs: {ended}"
+        if self.counts["failed"]:
+            message += (
+                "; the integration of the failed runs stopped (blow-up, a singular mass matrix "
+                "or too many steps): check the case (simulate shows one run's status)"
+            )
+        return message
+
     def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``ballbalancer basins``: P(balanced) and its interval are null when
+        every run failed (no estimate)."""
         low, high = self.interval
+        estimated = self.status is not RESULTS.runs_failed
         return {
-            "p_balanced": self.p_balanced,
-            "interval": [low, high],
+            "status": self.status.name,
+            "message": self.message,
+            "p_balanced": self.p_balanced if estimated else None,
+            "interval": [low, high] if estimated else None,
             "confidence": self.options.confidence,
             "runs": len(self.verdicts),
             "verdicts": self.counts,
@@ -168,6 +200,13 @@ def random_starts(case: Case, options: BasinOptions) -> np.ndarray:
     size = case.layout.size
     starts = np.repeat(base[None, :], options.samples, axis=0)
     spread = options.rotor_spread * case.rotor.eccentricity
+    bound = float(blow_up_bounds(case, state_scales(case, 1.0))[0])
+    if spread >= bound:
+        raise ValueError(
+            f"basin option rotor_spread = {options.rotor_spread!r}: starts x_c, y_c up to "
+            f"{spread:.3g} m, beyond {bound:.3g} m (1000 times the length scale), where a "
+            "run counts as blown up"
+        )
     for row in starts:
         row[0:2] = rng.uniform(-spread, spread, 2) if spread > 0 else 0.0
         start = 5
@@ -226,7 +265,9 @@ def run_to_rest_or_repeat(
         verdict = _verdict(case, run, length)
         if verdict is not None:
             return run, elapsed, verdict
-        if not run.status.success or run.t_final <= 0 or elapsed >= options.limit - 1e-12:
+        if not run.status.success:
+            return run, elapsed, VERDICTS.index("failed")
+        if run.t_final <= 0 or elapsed >= options.limit - 1e-12:
             return run, elapsed, VERDICTS.index("not_settled")
         y = np.array(run.final_state)
 

@@ -115,7 +115,9 @@ def cycles_at(
     merged = _Merged()
     notes: list[str] = []
     failed = 0
-    options = BasinOptions(samples=max(starts, 1), limit=limit)
+    options = BasinOptions(
+        samples=max(starts, 1), t_end=min(BasinOptions.t_end, limit), limit=limit
+    )
     lattice = (
         ball_lattice_states(case, starts) if transients else np.zeros((0, 2 * case.layout.size))
     )

@@ -194,7 +194,9 @@ def transient_cycles(
 def find_cycles(case: Case, starts: int = 16, limit: float = 400.0, seed: int = 0) -> CycleSet:
     """The periodic orbits that runs of ``case`` from ``starts`` random ball positions end
     on within ``limit`` s (see the module docstring)."""
-    options = BasinOptions(samples=starts, limit=limit, seed=seed)
+    options = BasinOptions(
+        samples=starts, t_end=min(BasinOptions.t_end, limit), limit=limit, seed=seed
+    )
     found = transient_cycles(case, random_starts(case, options), options, "random")
     note = (
         "; transients find attracting orbits only (cycles_at also follows the branches born "

@@ -49,7 +49,8 @@ def read_run(
         with xr.open_dataset(path, engine="scipy") as data:
             data.load()
     except (OSError, ValueError, TypeError) as exc:
-        raise ValueError(f"{path}: not a run written by simulate --out ({exc})") from None
+        reason = str(exc).splitlines()[0].removeprefix("Error: ")  # not xarray's netCDF4 hint
+        raise ValueError(f"{path}: not a run written by simulate --out ({reason})") from None
     attrs = data.attrs
     if "t_final" not in attrs or "beta" not in data:
         raise ValueError(f"{path}: not a run written by simulate --out (no t_final or beta)")

@@ -86,6 +86,14 @@ def initial_state(
         y[index] = float(value)  # type: ignore[arg-type]
     if not np.all(np.isfinite(y)):
         raise ValueError(f"initial state {values!r}: every value must be finite")
+    bounds = blow_up_bounds(case, state_scales(case, 1.0))
+    for k, name in enumerate(ROTOR_COORDINATE_NAMES):
+        if abs(y[k]) >= bounds[k]:
+            unit = "rad (a tilt under 90°)" if k >= 3 else "m (1000 times the length scale)"
+            raise ValueError(
+                f"initial {name} = {float(y[k])!r}: must be within ±{bounds[k]:.6g} {unit}; a run "
+                "beyond it counts as blown up"
+            )
     return y
 
 
