@@ -253,3 +253,67 @@ def test_an_unexpected_error_is_reported_as_a_bug(monkeypatch, capsys, tmp_path)
     monkeypatch.setenv(TRACEBACK_VARIABLE, "1")
     with pytest.raises(RuntimeError, match="put here by the test"):
         main()
+
+
+def test_numbers_that_pint_would_misread_are_refused() -> None:
+    """Tried as a new user would: ``eccentricity = "0,5 mm"`` ran as 0 m (a balanced
+    rotor), ``--set rotor.mass="2,5"`` as 25 kg, ``"2 3"`` and ``"2=3"`` as 6: pint reads a
+    decimal comma, a second number or a stray sign its own way.  One number and its units
+    only; numbers inside units stay (m^2, N/m^1.5, 1/s, g0)."""
+    from ballbalancer.case import to_si
+
+    for text in ("0,5 mm", "2,5", "2 3", "2=3", "2 kg @ 3", "5 g, 3", "=2", "2!", "5 g/2"):
+        with pytest.raises(ValueError, match="not part of a number|more than one number"):
+            to_si(text, dimension="mass", section=None, key="k")
+    assert to_si("2e-3 kg*m^2", dimension="inertia", section=None, key="k") == 2e-3
+    assert to_si("1e9 N/m^1.5", dimension="contact_stiffness", section=None, key="k") == 1e9
+    assert to_si("9.81 m/s**2", dimension="acceleration", section=None, key="k") == 9.81
+    assert to_si("1 g0", dimension="acceleration", section=None, key="k") == 9.80665
+    assert to_si("2e-3 kg·m²", dimension="inertia", section=None, key="k") == 2e-3
+    assert to_si("1 N·m·s", dimension="torsional_damping", section=None, key="k") == 1.0
+    _refused(["check", REFERENCE, "--set", "rotor.mass=2,5"], "rotor", "'2,5'")
+
+
+def test_basins_refuses_a_case_it_cannot_estimate_before_writing(tmp_path) -> None:
+    """``basins --grid`` on a motor-driven case left a store behind before refusing."""
+    motor = str(Path(REFERENCE).parent / "motor-run-up.toml")
+    store = tmp_path / "b.zarr"
+    args = ["basins", motor, "--samples", "2", "--grid", "operation.speed=50,60"]
+    _refused([*args, "--out", str(store)], "constant imposed speed")
+    assert not store.exists()
+    _refused(["basins", REFERENCE, "--grid", "operation.speed=50,60", "--out", str(store),
+              "--json"], "--json")  # fmt: skip
+
+
+def test_shooting_on_a_non_finite_residual_is_a_failure_not_bad_input() -> None:
+    """``steady`` of a two-plane rotor under transverse gravity ended in exit status 2 with
+    "SVD did not converge" (LAPACK's complaint on stdout): a shooting start whose flow went
+    non-finite reached the least-squares solve.  Now that start simply fails."""
+    import numpy as np
+
+    from ballbalancer.transient._orbit import chord_newton
+
+    def evaluate(x, fresh):
+        return np.array([np.nan, 1.0]), None
+
+    with pytest.raises(FloatingPointError, match="not finite"):
+        chord_newton(np.zeros(2), evaluate, lambda x, d: np.eye(2), np.linalg.solve, 1e-10, 5)
+
+
+def test_a_report_of_a_motor_case_and_of_the_rotor_alone(tmp_path) -> None:
+    """``report`` of the shipped motor-run-up example stopped on the basins section (no
+    estimate for a motor-driven case), and of a case with no balls on the run-up figure's
+    legend of no balls; the sections now say so."""
+    motor = str(Path(REFERENCE).parent / "motor-run-up.toml")
+    for name, args, words in (
+        ("motor.html", [motor, "--sections", "basins"], "No estimate for this case"),
+        (
+            "alone.html",
+            [REFERENCE, "--set", "balancer.balls=0", "--sections", "run-up"],
+            "no balls",
+        ),
+    ):
+        page = tmp_path / name
+        result = CliRunner().invoke(app, ["report", *args, "-o", str(page)])
+        assert result.exit_code == 0, result.output
+        assert words in page.read_text()

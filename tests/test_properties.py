@@ -152,6 +152,8 @@ def test_a_missing_required_key_is_named(data: dict, pick) -> None:
         expect = (label, "couple_unbalance_angle")  # an angle without its couple
     paired = key in (*_STIFFNESS_XY, *_AXIAL, "gravity", "gravity_direction", "stiffness")
     paired = paired or (label == "drive" and key in (*_MOTOR[:3], *_CURVE))
+    if key == "ball_radius":  # the contact keys need it
+        expect = (label, next(k for k in ("restitution", "contact_stiffness") if k in table))
     if label == "drive" and key == "torque_curve":  # the line is required instead
         expect = (label, "torque_at_zero_speed")
     if label == "drive" and key == "type" and table:  # motor keys left: now 'prescribed'

@@ -247,6 +247,38 @@ def to_si(value: object, *, dimension: str, section: str | None, key: str | None
     return result
 
 
+#: What a value with units may contain: pint also reads "2,5" as 25, "2 3" as 6 and "2=3" as
+#: 6, so a decimal comma or a second number would silently give another value.
+_UNIT_TEXT = re.compile(r"[\w\s.+\-*/^()%°µμ·⁻]*")
+_LEADING_NUMBER = re.compile(
+    r"\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|nan|inf|infinity)", re.IGNORECASE
+)
+_NUMBER = re.compile(r"\d+(\.\d+)?([eE][+-]?\d+)?")
+
+
+def _not_one_number(value: str) -> str | None:
+    """Why ``value`` is not one number followed by units (whose numbers are exponents
+    only), or None."""
+    if not _UNIT_TEXT.fullmatch(value):
+        odd = sorted({c for c in value if not _UNIT_TEXT.fullmatch(c)})
+        hint = " (write decimals with a point: 0.5 mm)" if "," in odd else ""
+        return f"{' '.join(repr(c) for c in odd)} is not part of a number with units{hint}"
+    leading = _LEADING_NUMBER.match(value)
+    if leading is None:
+        return "it does not start with a number (write e.g. '0.5 mm')"
+    rest = value[leading.end() :]
+    for number in _NUMBER.finditer(rest):
+        before = rest[: number.start()]
+        if before[-1:].isalpha() or before.endswith("_"):
+            continue  # part of a unit's name: g0
+        if number.group() == "1" and rest[number.end() :].lstrip().startswith("/"):
+            continue  # a reciprocal unit: 1/s
+        before = before.rstrip().removesuffix("-").rstrip()
+        if not (before.endswith("^") or before.endswith("**")):
+            return "it has more than one number; give one number and its units, e.g. '0.5 mm'"
+    return None
+
+
 def _parse(value: str | pint.Quantity, fail: _Fail) -> pint.Quantity:
     if isinstance(value, ureg.Quantity):
         return value
@@ -262,6 +294,9 @@ def _parse(value: str | pint.Quantity, fail: _Fail) -> pint.Quantity:
     if _NUMBER_POWER.search(value):
         # pint would evaluate 10**10**10 exactly, which never ends
         raise fail("a power of a number is not accepted: write 1e10, not 10**10")
+    problem = _not_one_number(value)
+    if problem is not None:
+        raise fail(problem)
     try:
         quantity: pint.Quantity = ureg.Quantity(value)
     except pint.UndefinedUnitError as exc:

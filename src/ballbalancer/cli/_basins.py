@@ -133,7 +133,7 @@ def basins(
 
     With 50 runs or more in all, one run is first timed (after a first, which compiles): an
     estimate over 10 s is announced, one over an hour refused unless --allow-long."""
-    from ..transient import BasinOptions, basin_estimate
+    from ..transient import BasinOptions, basin_estimate, basin_refusal
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
@@ -143,9 +143,14 @@ def basins(
         fail(_as_option(str(exc)))
     if workers is not None and workers < 0:
         fail(f"--workers {workers}: must be a whole number >= 0 (0: serial)")
+    refusal = basin_refusal(loaded)
+    if refusal is not None:
+        fail(refusal)
     if grid:
         if out is None:
             fail("--grid needs --out PATH.zarr (the store that a --resume continues)")
+        if as_json:
+            fail("--json prints one point's estimate; a --grid run writes its store (--out)")
         if plot is not None and len(grid) != 1:
             fail(f"--plot: P(balanced) is drawn against one --grid axis, not {len(grid)}")
         check_outputs(case, ("--out", out, "Zarr"), ("--plot", plot, "figure"))

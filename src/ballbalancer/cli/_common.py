@@ -203,6 +203,11 @@ def check_outputs(case: Path | None, *outputs: tuple[str, Path | None, str]) -> 
 def check_output_folder(path: Path, option: str) -> None:
     """Before any work: exit 2 unless ``path`` is a folder that takes files, or can be
     created as one (its nearest existing parent takes files).  Nothing is written."""
+    if not str(path).strip() or path.name in ("", "."):
+        fail(
+            f"{option} {str(path)!r}: give the name of the folder to write into (this "
+            "one: its full path)"
+        )
     if path.exists() and not path.is_dir():
         fail(f"{option} {path}: is a file, not a folder; give a folder to write into")
     existing = path

@@ -258,7 +258,10 @@ def plot_time_history(run: Trajectory, axes: np.ndarray | None = None) -> Figure
         axes[3].plot(run.times, np.degrees(np.mod(q[:, 5 + i], 2 * math.pi)), label=f"β{i + 1}")
     axes[3].set_ylabel("ball angle [deg]")
     axes[3].set_xlabel("time [s]")
-    axes[3].legend(fontsize=8, ncol=n)
+    if n:
+        axes[3].legend(fontsize=8, ncol=n)
+    else:
+        axes[3].text(0.5, 0.5, "no balls", ha="center", va="center", transform=axes[3].transAxes)
     if run.driven or not run.profile.is_constant:
         speed = axes[0].twinx()
         speed.plot(run.times, run.omega, color="0.6", lw=0.8)

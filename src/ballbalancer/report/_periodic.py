@@ -19,6 +19,7 @@ from ..transient import (
     CycleBranch,
     Trajectory,
     basin_estimate,
+    basin_refusal,
     hopf_cycle_branch,
     measure_orbit,
     refine_outcome,
@@ -93,6 +94,11 @@ def outcome_section(run: Trajectory, svg: Callable[[Figure], str]) -> str:
 def basins_section(case: Case, svg: Callable[[Figure], str], units: str = "rad/s") -> str:
     """P(balanced) against speed, 0.5 … 3 ω_c: :data:`_SAMPLES` runs from random ball
     positions at each of :data:`_SPEEDS` speeds (the same draws at every speed)."""
+    refusal = basin_refusal(case)
+    if refusal is not None:
+        return (
+            f"<p>No estimate for this case ({html.escape(refusal.removeprefix('basins: '))}).</p>"
+        )
     speeds = np.linspace(0.5, 3.0, _SPEEDS) * case.critical_speed
     options = BasinOptions(samples=_SAMPLES)
     rows = []

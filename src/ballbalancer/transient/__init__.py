@@ -5,6 +5,7 @@ from ._basins import VERDICTS as VERDICTS
 from ._basins import BasinEstimate as BasinEstimate
 from ._basins import BasinOptions as BasinOptions
 from ._basins import basin_estimate as basin_estimate
+from ._basins import basin_refusal as basin_refusal
 from ._basins import basin_vector as basin_vector
 from ._basins import random_starts as random_starts
 from ._basins import wilson_interval as wilson_interval

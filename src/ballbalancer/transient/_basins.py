@@ -50,6 +50,7 @@ __all__ = [
     "BasinEstimate",
     "BasinOptions",
     "basin_estimate",
+    "basin_refusal",
     "basin_vector",
     "random_starts",
     "run_to_rest_or_repeat",
@@ -278,6 +279,20 @@ def _run_to_verdict(case: Case, start: np.ndarray, options: BasinOptions) -> tup
     return verdict, elapsed
 
 
+def basin_refusal(case: Case) -> str | None:
+    """Why ``case`` has no basin estimate, or None: its runs must be at a constant imposed
+    speed (no motor, no time-periodic layout) and end on single equilibria (no rolling
+    friction)."""
+    if case.motor is not None or case.layout.periodic:
+        return (
+            "basins: runs at a constant imposed speed only; this case has a motor or a "
+            "time-periodic layout"
+        )
+    if any((plane.rolling_friction or 0.0) > 0 for plane in case.planes):
+        return "basins: rolling friction holds the balls anywhere in a zone; set it to 0"
+    return None
+
+
 def basin_estimate(
     case: Case,
     options: BasinOptions | None = None,
@@ -294,13 +309,9 @@ def basin_estimate(
     (whose runs do not end on equilibria), or rolling friction (a zone of rest states,
     not one)."""
     options = options or BasinOptions()
-    if case.motor is not None or case.layout.periodic:
-        raise ValueError(
-            "basins: runs at a constant imposed speed only; this case has a motor or a "
-            "time-periodic layout"
-        )
-    if any((plane.rolling_friction or 0.0) > 0 for plane in case.planes):
-        raise ValueError("basins: rolling friction holds the balls anywhere in a zone; set it to 0")
+    refusal = basin_refusal(case)
+    if refusal is not None:
+        raise ValueError(refusal)
     starts = random_starts(case, options)
     verdicts = np.empty(options.samples, dtype=np.int64)
     times = np.empty(options.samples)

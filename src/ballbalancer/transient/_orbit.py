@@ -269,7 +269,8 @@ def chord_newton(
     until it is a hundredth of the tolerance (:data:`CHORD_POLISH`); then the iterate is
     evaluated fresh, and accepted only on that residual.  ``solve(matrix, value)`` gives the
     step's −δ.  Returns (x, residual, fresh data) of the accepted iterate, or None after
-    ``iterations``."""
+    ``iterations``; raises FloatingPointError where the residual or the matrix is not
+    finite, or the step cannot be solved."""
     before, last, delta = math.inf, np.zeros(0), np.zeros(0)
     x = np.array(x, dtype=float)
     for _ in range(iterations):
@@ -288,7 +289,12 @@ def chord_newton(
             jac = jac + np.outer(value - last - jac @ delta, delta) / (delta @ delta)
         assert jac is not None
         before, last = norm, value
-        delta = -solve(jac, value)
+        if not (np.all(np.isfinite(jac)) and np.all(np.isfinite(value))):
+            raise FloatingPointError("the shooting residual or its matrix is not finite")
+        try:
+            delta = -solve(jac, value)
+        except np.linalg.LinAlgError as exc:
+            raise FloatingPointError(f"the Newton step failed ({exc})") from None
         x = x + delta
     return None
 

@@ -51,9 +51,23 @@ def read_run(
     except (OSError, ValueError, TypeError) as exc:
         reason = str(exc).splitlines()[0].removeprefix("Error: ")  # not xarray's netCDF4 hint
         raise ValueError(f"{path}: not a run written by simulate --out ({reason})") from None
-    attrs = data.attrs
-    if "t_final" not in attrs or "beta" not in data:
+    if "t_final" not in data.attrs or "beta" not in data:
         raise ValueError(f"{path}: not a run written by simulate --out (no t_final or beta)")
+    try:
+        return _run_of(path, data, case, profile, options)
+    except KeyError as exc:
+        raise ValueError(f"{path}: not a run written by simulate --out (no {exc})") from None
+    except (TypeError, ValueError) as exc:
+        if str(exc).startswith(str(path)):
+            raise  # a refusal of _check_same's
+        raise ValueError(f"{path}: not a run written by simulate --out ({exc})") from None
+
+
+def _run_of(
+    path: Path, data: Any, case: Case, profile: SpeedProfile, options: IntegratorOptions
+) -> Trajectory:
+    """The run in the loaded dataset ``data`` of ``path`` (see :func:`read_run`)."""
+    attrs = data.attrs
     _check_same(path, attrs, case, profile, options)
     if case.motor is not None:
         raise ValueError(f"{path}: a motor-driven run cannot be resumed; run it again")
