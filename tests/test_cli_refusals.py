@@ -6,6 +6,8 @@ fails the test if it is called, where the refusal must come first."""
 
 from __future__ import annotations
 
+import json
+import math
 import sys
 from pathlib import Path
 
@@ -317,3 +319,27 @@ def test_a_report_of_a_motor_case_and_of_the_rotor_alone(tmp_path) -> None:
         result = CliRunner().invoke(app, ["report", *args, "-o", str(page)])
         assert result.exit_code == 0, result.output
         assert words in page.read_text()
+
+
+def test_a_cycle_search_that_searches_nothing_is_not_successful() -> None:
+    """``cycles --ways nearby --nearby ''`` said "successful" having run nothing, and so did
+    ``cycles_at`` with starts = -1, window = nan or a share of 5: settings now checked."""
+    from ballbalancer import reference_case
+    from ballbalancer.transient import cycles_at
+
+    _refused(["cycles", REFERENCE, "--ways", "nearby", "--nearby", ""], "--nearby", "share")
+    case = reference_case()
+    for settings, name in (
+        ({"starts": -1}, "starts"),
+        ({"window": math.nan}, "window"),
+        ({"window": 2.0}, "window"),
+        ({"nearby": (5.0,)}, "nearby"),
+        ({"points": 0}, "points"),
+    ):
+        with pytest.raises(ValueError, match=f"cycles {name} = "):
+            cycles_at(case, **settings)
+    washer = str(Path(REFERENCE).parent / "washer-ten-balls.toml")
+    packed = ["--set", "balancer.ball_radius=0.0834", "--ways", "transients", "--json"]
+    result = CliRunner().invoke(app, ["cycles", washer, *packed])
+    assert json.loads(result.stdout)["status"] == "partial"  # ten balls that do not lie apart
+    assert "no lattice start places the touching balls apart" in result.stdout

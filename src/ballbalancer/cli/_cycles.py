@@ -205,6 +205,8 @@ def _shares(text: str) -> tuple[float, ...]:
         shares = tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
         shares = (math.nan,)
+    if not shares:
+        fail(f"--nearby {text!r}: give at least one share of the speed, e.g. -0.03,0.03")
     if not all(math.isfinite(v) and -1 < v < 1 and v != 0 for v in shares):
         fail(f"--nearby {text!r}: must be shares of the speed, each between -1 and 1, not 0")
     return shares

@@ -110,6 +110,7 @@ def cycles_at(
             "cycles: a time-periodic layout (anisotropic bearings or transverse gravity) has "
             "forced periodic steady states; use steady"
         )
+    _check_ways(starts, window, nearby, points)
     say = progress or (lambda _line: None)
     speed = case.operation.speed
     merged = _Merged()
@@ -122,12 +123,15 @@ def cycles_at(
         ball_lattice_states(case, starts) if transients else np.zeros((0, 2 * case.layout.size))
     )
     say(f"transients from {len(lattice)} lattice starts")
+    unplaced = transients and len(lattice) == 0  # touching balls that cannot lie apart
     found = transient_cycles(case, lattice, options)
     for orbit, runs in zip(found.cycles, found.runs, strict=True):
         merged.add(orbit, "transients", runs)
     failed += found.failed
     ends = dict(found.other_ends)
     notes.append(f"{len(lattice)} transients" if transients else "no transients")
+    if unplaced:
+        notes.append("no lattice start places the touching balls apart")
     branch_failures: list[str] = []
     if window > 0:
         hopfs, branch_failures = _from_hopf_points(case, window, points, merged, say)
@@ -150,7 +154,7 @@ def cycles_at(
                 continue
             merged.add(polished, f"nearby {near.operation.speed:.8g} rad/s")
     order = np.argsort([c.period for c in merged.cycles]).astype(int)
-    status = RESULTS.partial if failed or branch_failures else RESULTS.successful
+    status = RESULTS.partial if failed or branch_failures or unplaced else RESULTS.successful
     message = (
         f"{len(merged.cycles)} periodic orbits at {speed:.8g} rad/s ("
         + "; ".join(notes)
@@ -166,6 +170,20 @@ def cycles_at(
         status=status,
         message=message,
     )
+
+
+def _check_ways(starts: int, window: float, nearby: tuple[float, ...], points: int) -> None:
+    """ValueError unless the search's settings are meaningful (see :func:`cycles_at`)."""
+    if not (isinstance(starts, int) and starts >= 1):
+        raise ValueError(f"cycles starts = {starts!r}: must be a whole number >= 1")
+    if not (isinstance(points, int) and points >= 1):
+        raise ValueError(f"cycles points = {points!r}: must be a whole number >= 1")
+    if not (math.isfinite(window) and 0 <= window < 1):
+        raise ValueError(f"cycles window = {window!r}: must be a share from 0 to below 1")
+    if not all(math.isfinite(f) and -1 < f < 1 and f != 0 for f in nearby):
+        raise ValueError(
+            f"cycles nearby = {nearby!r}: must be shares of the speed, each between -1 and 1, not 0"
+        )
 
 
 def _traced(
