@@ -36,9 +36,7 @@ __all__ = [
     "SPEED_UNITS",
     "SetOption",
     "SpeedUnitsOption",
-    "check_output_file",
     "check_output_folder",
-    "check_output_store",
     "check_outputs",
     "derived_table",
     "fail",
@@ -152,37 +150,25 @@ def _suffix(path: Path, option: str, kind: str) -> None:
         fail(f"{option} {path}: a {kind} file's name ends in {' or '.join(suffixes)}")
 
 
-def check_output_file(path: Path | None, option: str, kind: str) -> None:
-    """Before any work: exit 2 unless the file ``path`` can be written as ``kind`` (a key
-    of :data:`OUTPUT_SUFFIXES`): its name ends in one of the kind's suffixes, its folder
-    exists and takes files, and no folder has its name.  An existing file is
-    overwritten.  Nothing is written."""
-    if path is None:
-        return
-    if path.is_dir():
+def _check_output(path: Path, option: str, kind: str) -> None:
+    """Exit 2 unless ``path`` can be written as ``kind`` (a key of :data:`OUTPUT_SUFFIXES`):
+    its name ends in one of the kind's suffixes, its folder exists and takes files, and
+    nothing of the other sort has its name (a folder, for a file; a file, for a Zarr store,
+    which is a folder: an existing store is the sweep's to resume or refuse).  An existing
+    file is overwritten.  Nothing is written."""
+    if kind == "Zarr" and path.exists() and not path.is_dir():
+        fail(f"{option} {path}: is a file, not a Zarr store; give another path")
+    if kind != "Zarr" and path.is_dir():
         fail(f"{option} {path}: is a folder; give the path of a file to write")
     folder = _named(path, option, kind)
     _suffix(path, option, kind)
     _writable_folder(folder, option, path)
 
 
-def check_output_store(path: Path | None, option: str) -> None:
-    """Before any work: exit 2 unless ``path`` can be a Zarr store (a folder): its name ends
-    in .zarr, its folder exists and takes files, and no file has its name (an existing
-    store is the sweep's to resume or refuse).  Nothing is written."""
-    if path is None:
-        return
-    if path.exists() and not path.is_dir():
-        fail(f"{option} {path}: is a file, not a Zarr store; give another path")
-    folder = _named(path, option, "Zarr")
-    _suffix(path, option, "Zarr")
-    _writable_folder(folder, option, path)
-
-
 def check_outputs(case: Path | None, *outputs: tuple[str, Path | None, str]) -> None:
-    """Before any work: each output (option, path, kind) can be written
-    (:func:`check_output_file`, or :func:`check_output_store` for ``"Zarr"``), none of
-    them is the case file ``case``, and no two are one path."""
+    """Before any work: each output (option, path, kind; path None: not asked for) can be
+    written as its kind (:data:`OUTPUT_SUFFIXES`), none of them is the case file ``case``,
+    and no two are one path."""
     source = None if case is None else case.resolve()
     seen: dict[Path, str] = {}
     for option, path, kind in outputs:
@@ -194,10 +180,7 @@ def check_outputs(case: Path | None, *outputs: tuple[str, Path | None, str]) -> 
         if where in seen:
             fail(f"{option} {path}: is also the {seen[where]} path; give each output its own")
         seen[where] = option
-        if kind == "Zarr":
-            check_output_store(path, option)
-        else:
-            check_output_file(path, option, kind)
+        _check_output(path, option, kind)
 
 
 def check_output_folder(path: Path, option: str) -> None:
