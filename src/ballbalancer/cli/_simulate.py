@@ -142,6 +142,7 @@ def simulate(
         MAX_T_END,
         IntegratorOptions,
         SpeedProfile,
+        check_until_settled,
         read_run,
         refine_outcome,
         resume_run,
@@ -153,11 +154,11 @@ def simulate(
     for option, value in (("--t-end", t_end), ("--until-settled", until_settled)):
         if value is not None and not (math.isfinite(value) and 0 < value <= MAX_T_END):
             fail(f"{option} {value!r}: must be a time > 0 and <= {MAX_T_END:g} s")
-    if until_settled is not None and until_settled < t_end:
-        fail(
-            f"--until-settled: until-settled limit = {until_settled!r} s: must be a time >= "
-            f"--t-end = {t_end!r} s (the longest run in all)"
-        )
+    try:
+        if until_settled is not None:
+            check_until_settled(t_end, until_settled)  # before the estimate's probe
+    except ValueError as exc:
+        fail(f"--until-settled: {str(exc).replace('t_end =', '--t-end =')}")
     if resume and out is None:
         fail("--resume: give --out, the file of the interrupted run")
     if resume and out is not None and not out.is_file():

@@ -26,6 +26,7 @@ from ._cycles import find_cycles as find_cycles
 from ._estimate import PROBE_SECONDS as PROBE_SECONDS
 from ._estimate import RunEstimate as RunEstimate
 from ._estimate import estimate_run as estimate_run
+from ._extend import check_until_settled as check_until_settled
 from ._extend import simulate_until_settled as simulate_until_settled
 from ._orbit import OrbitFlow as OrbitFlow
 from ._orbit import OrbitMeasures as OrbitMeasures

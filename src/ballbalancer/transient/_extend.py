@@ -14,7 +14,7 @@ from ._setup import named_state
 from ._simulate import simulate
 from ._trajectory import IntegratorOptions, Trajectory
 
-__all__ = ["simulate_until_settled"]
+__all__ = ["check_until_settled", "simulate_until_settled"]
 
 
 def _settled(run: Trajectory) -> bool:
@@ -31,6 +31,15 @@ def _named_state(run: Trajectory) -> dict[str, Any]:
     return values
 
 
+def check_until_settled(t_end: float, limit: float) -> None:
+    """ValueError unless the longest run in all, ``limit``, is at least one piece,
+    ``t_end``."""
+    if not limit >= t_end:
+        raise ValueError(
+            f"until-settled limit = {limit!r} s: must be a time >= t_end = {t_end!r} s"
+        )
+
+
 def simulate_until_settled(
     case: Case,
     t_end: float,
@@ -45,10 +54,7 @@ def simulate_until_settled(
     speed) while the run has no verdict — not at rest, or at rest near an unstable
     equilibrium, which it leaves in time — up to ``limit`` seconds in all.  One trajectory
     of every piece, ``samples`` per piece; its message says how far it went."""
-    if not limit >= t_end:
-        raise ValueError(
-            f"until-settled limit = {limit!r} s: must be a time >= t_end = {t_end!r} s"
-        )
+    check_until_settled(t_end, limit)
     pieces = [
         simulate(case, t_end, initial=initial, profile=profile, samples=samples, options=options)
     ]
