@@ -1,19 +1,36 @@
-"""Numeric forms of the symbolic models and random physical states, shared by the tests."""
+"""Numeric forms of the symbolic models and random physical states, shared by the tests;
+figure checks; and :func:`refused`, the check of a command line refused as bad input."""
 
 from __future__ import annotations
 
 import io
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
 from matplotlib.figure import Figure
 from PIL import Image
+from typer.testing import CliRunner
 
 from ballbalancer.case import PARAMETER_NAMES
+from ballbalancer.cli import app
 from ballbalancer.model import derive
 
 SEED = 20261213
+#: The shipped reference case file.
+REFERENCE = str(Path(__file__).resolve().parent.parent / "examples" / "reference.toml")
+
+
+def refused(args: list[str], *words: str) -> str:
+    """The stderr of ``ballbalancer args``, after asserting that it exited with status 2,
+    without a traceback, and that stderr holds each of ``words``."""
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, (args, result.output)
+    assert "Traceback" not in result.output
+    for word in words:
+        assert word in result.stderr, (args, result.stderr)
+    return result.stderr
 
 
 @cache

@@ -2,7 +2,8 @@
 lines): each is refused before any work with exit status 2, a message naming the option,
 the value and what is allowed, and no traceback; numerical failures are statuses; an
 unexpected error is said to be a bug in one line.  The work is replaced by a function that
-fails the test if it is called, where the refusal must come first."""
+fails the test if it is called (the ``no_work`` fixture, ``conftest.py``), where the refusal
+must come first.  More in ``test_cli_refusals_more.py``."""
 
 from __future__ import annotations
 
@@ -15,46 +16,9 @@ import pytest
 from typer.testing import CliRunner
 
 from ballbalancer.cli import app
+from helpers import REFERENCE, refused
 
-REFERENCE = str(Path(__file__).resolve().parent.parent / "examples" / "reference.toml")
 SPEED_RANGE = ["--param", "operation.speed", "--from", "200", "--to", "300"]
-
-
-def _never(*_args, **_kwargs):
-    raise AssertionError("the work started before the input was checked")
-
-
-@pytest.fixture
-def no_work(monkeypatch):
-    import ballbalancer.analysis
-    import ballbalancer.report
-    import ballbalancer.sweep
-    import ballbalancer.transient
-
-    for module, name in (
-        (ballbalancer.transient, "simulate"),
-        (ballbalancer.transient, "basin_estimate"),
-        (ballbalancer.transient, "cycles_at"),
-        (ballbalancer.transient, "steady_states"),
-        (ballbalancer.analysis, "continuation"),
-        (ballbalancer.analysis, "design"),
-        (ballbalancer.analysis, "design_cost"),
-        (ballbalancer.analysis, "campbell_diagram"),
-        (ballbalancer.analysis, "response_curve"),
-        (ballbalancer.report, "build_report"),
-        (ballbalancer.sweep, "run_sweep"),
-    ):
-        if hasattr(module, name):
-            monkeypatch.setattr(module, name, _never)
-
-
-def _refused(args: list[str], *words: str) -> str:
-    result = CliRunner().invoke(app, args)
-    assert result.exit_code == 2, (args, result.output)
-    assert "Traceback" not in result.output
-    for word in words:
-        assert word in result.stderr, (args, result.stderr)
-    return result.stderr
 
 
 def test_an_output_named_for_another_format_is_refused_first(tmp_path, no_work) -> None:
@@ -97,10 +61,10 @@ def test_an_output_named_for_another_format_is_refused_first(tmp_path, no_work) 
             ".zarr",
         ),
     ):
-        _refused(args, option, suffix)
+        refused(args, option, suffix)
     csv = tmp_path / "r.csv"
     response = ["response", REFERENCE, "--from", "100", "--to", "300"]
-    _refused([*response, "--plot", figure, "--csv", str(csv)], "--plot")
+    refused([*response, "--plot", figure, "--csv", str(csv)], "--plot")
     assert not csv.exists() and list(tmp_path.iterdir()) == []
 
 
@@ -108,11 +72,11 @@ def test_an_output_is_never_the_case_file_nor_another_output(tmp_path, no_work) 
     case = tmp_path / "case.toml"
     case.write_text(Path(REFERENCE).read_text())
     before = case.read_text()
-    _refused(["simulate", str(case), "--t-end", "1", "--out", str(case)], "is the case file")
+    refused(["simulate", str(case), "--t-end", "1", "--out", str(case)], "is the case file")
     twice = str(tmp_path / "a.png")
     args = ["campbell", str(case), "--from", "100", "--to", "300", "--modes", "200"]
     args += ["--plot", twice, "--modes-plot", twice]
-    _refused(args, "--modes-plot", "is also the --plot path")
+    refused(args, "--modes-plot", "is also the --plot path")
     assert case.read_text() == before
 
 
@@ -128,10 +92,10 @@ def test_stores_go_into_existing_writable_folders_only(tmp_path, no_work) -> Non
         (tmp_path / "missing" / "s.zarr", "does not exist"),
         (Path("/proc/s.zarr"), "cannot write in the folder /proc"),
     ):
-        _refused(["sweep", REFERENCE, *grid, "--out", str(target)], "--out", words)
-        _refused(["basins", REFERENCE, *grid, "--out", str(target)], "--out", words)
+        refused(["sweep", REFERENCE, *grid, "--out", str(target)], "--out", words)
+        refused(["basins", REFERENCE, *grid, "--out", str(target)], "--out", words)
     assert not (tmp_path / "missing").exists()
-    _refused(["sweep", REFERENCE, *grid, "--out", ""], "--out", "give the name")
+    refused(["sweep", REFERENCE, *grid, "--out", ""], "--out", "give the name")
 
 
 def test_options_out_of_range_name_the_option(no_work) -> None:
@@ -167,7 +131,7 @@ def test_options_out_of_range_name_the_option(no_work) -> None:
         (["check", ""], ("is a folder",)),
         (["steady", REFERENCE, "--points", "5"], ("--points 5", "--to")),
     ):
-        message = _refused(args, *words)
+        message = refused(args, *words)
         assert "(or 0)" not in message and "pip install" not in message
 
 
@@ -175,14 +139,14 @@ def test_a_start_beyond_the_blow_up_bounds_is_bad_input() -> None:
     """A tilt of 2 rad started the run, which then stopped as blown up (exit status 1):
     the start is refused as input."""
     args = ["simulate", REFERENCE, "--t-end", "1", "--initial", "gamma1=2"]
-    _refused(args, "initial gamma1 = 2.0", "1.5708 rad")
+    refused(args, "initial gamma1 = 2.0", "1.5708 rad")
 
 
 def test_basin_starts_beyond_the_blow_up_bounds_are_bad_input() -> None:
     """``--rotor-spread 1e9`` drew starts 500 km off the axis, and every run "did not
     settle"."""
     args = ["basins", REFERENCE, "--samples", "2", "--rotor-spread", "1e9"]
-    _refused(args, "--rotor-spread = 1000000000.0", "blown up")
+    refused(args, "--rotor-spread = 1000000000.0", "blown up")
 
 
 def test_design_variables_are_checked_against_the_registry(no_work) -> None:
@@ -197,14 +161,14 @@ def test_design_variables_are_checked_against_the_registry(no_work) -> None:
         (mass, ("--vary balancer.ball_mass", "varied twice")),
         (["--seed", "-1"], ("--seed -1",)),
     ):
-        _refused(["design", REFERENCE, *mass, *extra, *band], *words)
+        refused(["design", REFERENCE, *mass, *extra, *band], *words)
 
 
 def test_a_resume_from_a_junk_file_says_what_it_is(tmp_path) -> None:
     junk = tmp_path / "junk.nc"
     junk.write_text("junk")
     args = ["simulate", REFERENCE, "--t-end", "1", "--resume", "--out", str(junk)]
-    message = _refused(args, "not a run written by simulate --out")
+    message = refused(args, "not a run written by simulate --out")
     assert "pip install" not in message
 
 
@@ -257,7 +221,7 @@ def test_an_unexpected_error_is_reported_as_a_bug(monkeypatch, capsys, tmp_path)
         main()
 
 
-def test_numbers_that_pint_would_misread_are_refused() -> None:
+def test_numbers_that_pint_would_misread_arerefused() -> None:
     """Tried as a new user would: ``eccentricity = "0,5 mm"`` ran as 0 m (a balanced
     rotor), ``--set rotor.mass="2,5"`` as 25 kg, ``"2 3"`` and ``"2=3"`` as 6: pint reads a
     decimal comma, a second number or a stray sign its own way.  One number and its units
@@ -273,7 +237,7 @@ def test_numbers_that_pint_would_misread_are_refused() -> None:
     assert to_si("1 g0", dimension="acceleration", section=None, key="k") == 9.80665
     assert to_si("2e-3 kg·m²", dimension="inertia", section=None, key="k") == 2e-3
     assert to_si("1 N·m·s", dimension="torsional_damping", section=None, key="k") == 1.0
-    _refused(["check", REFERENCE, "--set", "rotor.mass=2,5"], "rotor", "'2,5'")
+    refused(["check", REFERENCE, "--set", "rotor.mass=2,5"], "rotor", "'2,5'")
 
 
 def test_basins_refuses_a_case_it_cannot_estimate_before_writing(tmp_path) -> None:
@@ -281,9 +245,9 @@ def test_basins_refuses_a_case_it_cannot_estimate_before_writing(tmp_path) -> No
     motor = str(Path(REFERENCE).parent / "motor-run-up.toml")
     store = tmp_path / "b.zarr"
     args = ["basins", motor, "--samples", "2", "--grid", "operation.speed=50,60"]
-    _refused([*args, "--out", str(store)], "constant imposed speed")
+    refused([*args, "--out", str(store)], "constant imposed speed")
     assert not store.exists()
-    _refused(["basins", REFERENCE, "--grid", "operation.speed=50,60", "--out", str(store),
+    refused(["basins", REFERENCE, "--grid", "operation.speed=50,60", "--out", str(store),
               "--json"], "--json")  # fmt: skip
 
 
@@ -327,7 +291,7 @@ def test_a_cycle_search_that_searches_nothing_is_not_successful() -> None:
     from ballbalancer import reference_case
     from ballbalancer.transient import cycles_at
 
-    _refused(["cycles", REFERENCE, "--ways", "nearby", "--nearby", ""], "--nearby", "share")
+    refused(["cycles", REFERENCE, "--ways", "nearby", "--nearby", ""], "--nearby", "share")
     case = reference_case()
     for settings, name in (
         ({"starts": -1}, "starts"),

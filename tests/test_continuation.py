@@ -244,7 +244,7 @@ def test_more_points_than_fit_are_refused_by_name() -> None:
             "10000000",
         ],
     )
-    assert result.exit_code == 2 and "points = 10000000" in result.stderr
+    assert result.exit_code == 2 and "--points 10000000: must be from 10" in result.stderr
     assert "Traceback" not in result.output
 
 

@@ -331,7 +331,7 @@ def test_ctrl_c_keeps_finished_chunks_and_resume_completes(
     monkeypatch.setattr(sweep_run, "compute_block", interrupted_on_third)
     out = tmp_path / "cut.zarr"
     first = run_sweep(case, axes, out, workers=0, chunk_points=3, progress=False)
-    assert first.status is RESULTS.interrupted and "--resume" in first.message
+    assert first.status is RESULTS.interrupted and "resume=True" in first.message
     assert first.n_computed == 4  # chunks of (1, 3) points: the first row's 3 + 1
     assert int(xr.open_zarr(out)["done"].sum()) == 4
     monkeypatch.setattr(sweep_run, "compute_block", real)

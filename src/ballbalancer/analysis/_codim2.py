@@ -283,7 +283,11 @@ def bifurcation_curve(
     curve passes gets a point solved there exactly, as ``to`` does.  A Hopf curve ends where
     its frequency falls below 1e-3 of its start's or changes sign: a Bogdanov–Takens point,
     placed by linear interpolation of the frequency to zero (the Hopf system is singular
-    there; a fold curve through it locates it exactly)."""
+    there; a fold curve through it locates it exactly).
+
+    Raises ValueError for keys that are not two continuous parameters of this case's model,
+    or a ``to`` that is not finite or gives an invalid case at the start's ``keys[0]``
+    (:meth:`Case.check_ranges`)."""
     kind: CurveKind
     if start.type == "hopf":
         kind = "hopf"
@@ -293,6 +297,14 @@ def bifurcation_curve(
         raise ValueError(f"start.type {start.type!r}: must be 'fold' or 'hopf'")
     if keys[0] == keys[1]:
         raise ValueError(f"keys {keys!r}: a curve needs two different parameters")
+    if not math.isfinite(to):
+        raise ValueError(f"bifurcation_curve to = {to!r}: must be a finite value of {keys[1]}")
+    for key in keys:
+        case.resolve(key, need="continuable")
+    case.check_ranges(
+        {keys[0]: (float(start.parameter),), keys[1]: (float(to),)},
+        f"bifurcation_curve to = {to!r}",
+    )
     at = case.with_overrides({keys[0]: float(start.parameter)})
     system = _Defining(at, keys, kind, start)
     first = system.at_second(system.x0, float(system.params[system.index[1]]))

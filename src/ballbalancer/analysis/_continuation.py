@@ -289,9 +289,17 @@ def continuation(
     case
         The base case; ``parameter`` (``"section.key"``, e.g. ``"operation.speed"``) is varied.
     start, stop
-        The range, SI.
+        The range, SI: two different finite values, each giving a valid case (and so
+        every value between: :meth:`Case.check_ranges`).
     options
         :class:`ContinuationOptions`.
+
+    Raises
+    ------
+    ValueError
+        For a key that is not a continuous parameter of this case's model
+        (:meth:`Case.resolve`), or a range as above (:class:`CaseError` where an end gives
+        an invalid case, naming it).
 
     Examples
     --------
@@ -305,7 +313,13 @@ def continuation(
     options = options or ContinuationOptions()
     started = time.perf_counter()
     if not (np.isfinite(start) and np.isfinite(stop)) or start == stop:
-        raise ValueError(f"range [{start!r}, {stop!r}]: must be two different finite values")
+        raise ValueError(
+            f"continuation start = {start!r}, stop = {stop!r}: must be two different finite values"
+        )
+    case.resolve(parameter, need="continuable")
+    case.check_ranges(
+        {parameter: (start, stop)}, f"continuation start = {start!r}, stop = {stop!r}"
+    )
     if case.layout.periodic or has_contact(case):
         if case.layout.periodic:
             status = RESULTS.time_periodic

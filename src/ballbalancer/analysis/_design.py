@@ -59,6 +59,7 @@ __all__ = [
 OBJECTIVES = ("whirl", "tilt", "mass")
 _NO_STATE = 1e3  # constraint value per band speed without a stable state
 _NOT_BUILT = 1e6  # constraint value of a design that does not build
+_SPEED = "operation.speed"  # set by the band, never a design variable
 
 
 @dataclass(frozen=True)
@@ -223,9 +224,10 @@ class DesignCost:
 
 
 def check_design(case: Case, variables: Sequence[DesignVariable], seed: int = 0) -> None:
-    """ValueError unless ``variables`` are at least one, each key once, each a whole
-    number where the registry counts (balls), with both ends values the case can take,
-    and ``seed`` a whole number from 0 to 2³² − 1 (SciPy's seeds)."""
+    """ValueError unless ``variables`` are at least one, each key once, none of them
+    ``operation.speed`` (the band sets the speed of every design), each a whole number
+    where the registry counts (balls), with both ends values the case can take, and
+    ``seed`` a whole number from 0 to 2³² − 1 (SciPy's seeds)."""
     if not variables:
         raise ValueError("design: give at least one variable to vary")
     keys = [v.key for v in variables]
@@ -233,6 +235,11 @@ def check_design(case: Case, variables: Sequence[DesignVariable], seed: int = 0)
         if keys.count(key) > 1:
             raise ValueError(f"design variable {key}: varied twice; give each key once")
     for v in variables:
+        if v.key == _SPEED:
+            raise ValueError(
+                f"design variable {v.key} = {v.low!r}:{v.high!r}: the speed band (band) sets "
+                "the speed of every design, so it cannot be varied; vary another parameter"
+            )
         if parameter(v.key).kind == "count" and not v.integer:
             raise ValueError(f"design variable {v.key}: a whole number; vary it as A..B")
         for end in (v.low, v.high):

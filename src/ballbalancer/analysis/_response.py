@@ -25,6 +25,7 @@ import numpy as np
 from ..case import Case, flatten
 from ._branches import ContinuationOptions
 from ._continuation import continuation
+from ._equilibria import find_equilibria
 from ._friction import friction_zone, has_friction
 from ._maps import MAP_FIELDS, summary_vector
 
@@ -80,6 +81,12 @@ def response_curve(
     residual whirl over the friction zone of that stable state (:func:`friction_zone`,
     about 0.5 s a speed).
 
+    ``speeds``: at least one, each finite and > 0 (ValueError naming the first that is
+    not).  A time-periodic case (anisotropic bearings, transverse gravity) has no
+    equilibria: every value is NaN, and ``attrs["status"]`` is ``"time_periodic"`` with
+    :func:`find_equilibria`'s ``attrs["message"]`` (its steady states are
+    :func:`~ballbalancer.transient.steady_states`'); other curves have no ``status``.
+
     Examples
     --------
     >>> from ballbalancer import reference_case
@@ -89,8 +96,22 @@ def response_curve(
     True
     """
     grid = np.asarray(speeds, dtype=float)
+    if grid.ndim != 1 or grid.size == 0:
+        raise ValueError(
+            f"response_curve speeds = {speeds!r}: give a sequence of at least one speed (rad/s)"
+        )
+    bad = ~(np.isfinite(grid) & (grid > 0))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ValueError(
+            f"response_curve speeds[{k}] = {float(grid[k])!r}: every speed must be finite and "
+            "> 0 rad/s"
+        )
     values = _grid_values(case, ["operation.speed"], [grid], workers)
     curve = _dataset(case, ["operation.speed"], [grid], values)
+    if case.layout.periodic:  # no equilibria to find: equilibria's status and message
+        found = find_equilibria(case)
+        curve.attrs.update(status=found.status.name, message=found.message)
     if has_friction(case):
         band = np.array([_friction_band(case.at_speed(w)) for w in grid])
         for k, name in enumerate(("friction_best_whirl", "friction_worst_whirl")):

@@ -27,9 +27,10 @@ Physical constants never get defaults: a forgotten key is an error, not a silent
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from importlib.resources import files
@@ -208,6 +209,50 @@ class Case:
         """
         return Case.from_dict(apply_overrides(self.to_dict(), overrides))
 
+    def check_ranges(self, ranges: Mapping[str, Sequence[float]], label: str) -> None:
+        """Check that every corner of a box of parameter ranges gives a valid case.
+
+        ``ranges`` maps ``"section.key"`` to the values that bound its range (its two
+        ends, or one value); each combination of them, one per key, is substituted into
+        the case with :meth:`with_overrides`.  The constraints between parameters
+        (``inertia_polar <= 2 inertia_transverse``, balls that fit their track) are
+        monotone in each parameter, so where every corner is valid so is every point of
+        the box — a sweep, a continuation or a curve over it meets no invalid case.
+
+        Parameters
+        ----------
+        ranges : Mapping
+            Key -> SI values (the ends of its range).
+        label : str
+            How the ranges were given, as the user wrote them (``"--from 1e-3 --to 1e-2"``,
+            ``"continuation start = 0.001, stop = 0.01"``): the message starts with it.
+
+        Raises
+        ------
+        CaseError
+            ``<label>: at key = value, ... (SI) the case is invalid: <the case's message>``
+            for the first invalid corner, the ends in the order given.
+
+        Examples
+        --------
+        >>> from ballbalancer import reference_case
+        >>> try:
+        ...     reference_case().check_ranges({"rotor.inertia_polar": (1e-3, 1e-2)}, "J_p")
+        ... except CaseError as exc:
+        ...     print(str(exc).partition(": must")[0])
+        J_p: at rotor.inertia_polar = 0.01 (SI) the case is invalid: [rotor] inertia_polar = 0.01
+        """
+        keys = list(ranges)
+        for corner in itertools.product(*(tuple(ranges[k]) for k in keys)):
+            overrides = dict(zip(keys, corner, strict=True))
+            try:
+                self.with_overrides(overrides)
+            except CaseError as exc:
+                shown = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
+                raise CaseError(
+                    None, None, message=f"{label}: at {shown} (SI) the case is invalid: {exc}"
+                ) from None
+
     def at_speed(self, speed: float) -> Case:
         """A validated copy at another operating speed ``speed`` (rad/s): equal to
         ``with_overrides({"operation.speed": speed})``, without re-reading the other
@@ -317,25 +362,31 @@ class Case:
         Raises
         ------
         ValueError
-            For an unknown key, a plane or bearing the case does not have, or a key that
-            does not allow ``need``.
+            For an unknown key, a plane or bearing the case does not have (any balancer
+            key but ``balls`` of the rotor alone), or a key that does not allow ``need``.
         """
         base, index = split_key(key)
         entry = PARAMETERS.lookup(base, need=need, shown=key)
         symbol = entry.symbol
-        if entry.section in ("balancer", "support.bearing") and symbol is not None:
+        if entry.section in ("balancer", "support.bearing") and entry.kind != "count":
             count = len(self.planes) if entry.section == "balancer" else len(self.bearings)
             number = 1 if index is None else index
+            what = "plane" if entry.section == "balancer" else "bearing"
+            if count == 0 and entry.section == "balancer":
+                raise ValueError(
+                    f"parameter {key!r}: the case has no balls (balancer.balls = 0: the rotor "
+                    "alone), so no balancer plane to vary; give balls first"
+                )
             if not 1 <= number <= count:
-                what = "plane" if entry.section == "balancer" else "bearing"
                 raise ValueError(
                     f"parameter {key!r}: the case has {count} {what}(s); {what}s are counted from 1"
                 )
-            symbol = (
-                plane_symbol(symbol, number - 1)
-                if entry.section == "balancer"
-                else f"{symbol}{number}"
-            )
+            if symbol is not None:
+                symbol = (
+                    plane_symbol(symbol, number - 1)
+                    if entry.section == "balancer"
+                    else f"{symbol}{number}"
+                )
         names = self.layout.parameter_names()
         given = self._value_of(entry, index) is not None  # e.g. no centroid k with bearings
         position = names.index(symbol) if symbol in names and given else None

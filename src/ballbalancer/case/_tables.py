@@ -96,6 +96,9 @@ def sections_from_dict(data: Mapping[str, Any]) -> dict[str, Any]:
                 allowed=f"unknown section{_did_you_mean(name, SECTIONS)}",
                 detail=f"valid sections are {', '.join(SECTIONS)}",
             )
+    for name, table in data.items():  # a section that is no table, before one missing
+        if not isinstance(table, Mapping) and not (name == "balancer" and isinstance(table, list)):
+            raise _not_a_table(str(name), table)
     for name in _REQUIRED_SECTIONS:
         if name not in data:
             keys = ", ".join(e.name for e in SECTIONS[name].parameters())
@@ -161,7 +164,7 @@ def _section_from_dict(
     ``absent`` are required keys that may be left out here (passed as None)."""
     name = label or cls.section
     if not isinstance(table, Mapping):
-        raise CaseError(name, None, table, f"must be a table: write [{name}] and key = value lines")
+        raise _not_a_table(name, table)
     entries = {e.name: e for e in cls.parameters()}
     for key, value in table.items():
         if key not in entries:
@@ -174,9 +177,9 @@ def _section_from_dict(
             )
     values = dict(table)
     for key, entry in entries.items():
-        if key in table or not entry.required:
+        if table.get(key) is not None or not entry.required:  # (None: left out)
             continue
-        if key in absent or any(alt in table for alt in entry.alternatives):
+        if key in absent or any(table.get(alt) is not None for alt in entry.alternatives):
             values[key] = None
             continue
         instead = " or ".join(entry.alternatives)
@@ -190,6 +193,11 @@ def _section_from_dict(
         return cls(**values, **extra)
     except CaseError as exc:
         raise (exc.in_section(name) if exc.section == cls.section else exc) from None
+
+
+def _not_a_table(name: str, value: object) -> CaseError:
+    """The error for a section ``name`` given as ``value``, not as a table."""
+    return CaseError(name, None, value, f"must be a table: write [{name}] and key = value lines")
 
 
 def _did_you_mean(word: object, valid: Mapping[str, Any]) -> str:
@@ -229,7 +237,8 @@ def apply_overrides(
     bearing b's (``support.bearing.key``: bearing 1).  Giving one form of a key with
     alternatives replaces the other (``rotor.eccentricity`` drops ``rotor.unbalance``).
     Unknown sections and keys are left for :meth:`Case.from_dict` to report, with
-    suggestions.
+    suggestions.  A value of None is refused (CaseError naming the key): to leave a key
+    out, do not override it.
     """
     out = copy.deepcopy(data)
     for dotted, value in overrides.items():
@@ -245,6 +254,12 @@ def apply_overrides(
         table = _override_table(out, match, value)
         key = match["key"]
         entry = PARAMETERS.get(f"{split_key(str(dotted))[0].rsplit('.', 1)[0]}.{key}")
+        if value is None:  # (None means "left out" inside a section: never a new value)
+            section = str(dotted).rpartition(".")[0]
+            allowed = entry.allowed() if entry is not None else "must be a value"
+            raise CaseError(
+                section, key, None, allowed, detail="None is not a value; give a number or text"
+            )
         for alternative in entry.alternatives if entry else ():
             table.pop(alternative, None)
         table[key] = parse_override_value(value) if isinstance(value, str) else value

@@ -31,6 +31,7 @@ from ._values import parse_parameter_value
 
 if TYPE_CHECKING:
     from ..analysis import BranchSet
+    from ..case import Case
 
 __all__ = ["branches_table", "continue_command"]
 
@@ -53,6 +54,45 @@ def branches_table(found: BranchSet, show: Callable[[float], str] = "{:.6g}".for
             ", ".join(b.end_reasons),
         )
     return table
+
+
+def _range(
+    case: Case,
+    param: str,
+    start: str,
+    stop: str,
+    span: tuple[str, float, float] | None,
+    second: str | None,
+) -> tuple[float, float]:
+    """``--from`` and ``--to`` of ``--param`` in SI, after exit 2 unless both are values
+    of a continuous parameter of the case's model that differ, the case is valid at each
+    (:meth:`Case.check_ranges`) and, with ``--second``, at every corner of the two ranges,
+    whose key the model must have too."""
+    try:
+        case.resolve(param, need="continuable")
+    except ValueError as exc:
+        fail(f"--param {param}: {exc}")
+    try:
+        low = parse_parameter_value(param, start, "--from")
+        high = parse_parameter_value(param, stop, "--to")
+    except (CaseError, ValueError) as exc:
+        fail(str(exc))
+    ends = f"--from {start!r} --to {stop!r}"
+    if low == high:
+        fail(f"{ends}: must differ (both are {low!r} in SI); give the two ends of the range")
+    try:
+        case.check_ranges({param: (low, high)}, ends)
+        if span is not None:
+            key, key_low, key_high = span
+            try:
+                case.resolve(key, need="continuable")
+            except ValueError as exc:
+                fail(f"--second {second!r}: {exc}")
+            ranges = {param: (low, high), key: (key_low, key_high)}
+            case.check_ranges(ranges, f"--second {second!r} with {ends}")
+    except CaseError as exc:
+        fail(str(exc))
+    return low, high
 
 
 def continue_command(
@@ -98,12 +138,13 @@ def continue_command(
     if span is not None and span[0] == param:
         fail(f"--second {second}: must be another parameter than --param {param}")
     try:
-        low = parse_parameter_value(param, start, "--from")
-        high = parse_parameter_value(param, stop, "--to")
+        options = ContinuationOptions(points=points)
+    except ValueError as exc:
+        fail(str(exc).replace("continuation points =", "--points"))
+    low, high = _range(loaded, param, start, stop, span, second)
+    try:
         with first_use(loaded, "continue"):
-            found = continuation(
-                loaded, param, low, high, options=ContinuationOptions(points=points)
-            )
+            found = continuation(loaded, param, low, high, options=options)
     except (CaseError, ValueError) as exc:
         fail(str(exc))
     curves = [] if span is None else two_parameter_curves(found, param, span)

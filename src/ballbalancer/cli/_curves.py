@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..case import CaseError, parameter
+from ..case import PARAMETERS, CaseError, parameter
 from ._common import SPEED_UNITS, fail
 from ._values import parse_bounds
 
@@ -20,14 +20,22 @@ __all__ = ["draw_curves", "parse_span", "two_parameter_curves"]
 
 
 def parse_span(text: str, option: str) -> tuple[str, float, float]:
-    """``KEY=LOW:HIGH`` (values with units or SI) → (key, low, high); exit 2 if malformed."""
+    """``KEY=LOW:HIGH`` (values with units or SI) → (key, low, high); exit 2 if malformed,
+    or KEY is not a continuous parameter (the message lists those that are)."""
     key, _, span = text.partition("=")
     key = key.strip()
     if ":" not in span:
         fail(f"{option} {text!r}: write KEY=LOW:HIGH, e.g. balancer.ball_damping=0.005:0.03")
     try:
+        parameter(key)
+    except ValueError:
+        pass  # unknown: the registry's message below lists the continuous keys
+    else:
         if not parameter(key).continuable:
-            fail(f"{option} {text!r}: {key} cannot be continued")
+            listed = ", ".join(PARAMETERS.keys_where("continuable"))
+            fail(f"{option} {text!r}: {key} cannot be continued; continuous parameters: {listed}")
+    try:
+        parameter(key, need="continuable")
         low, high = parse_bounds(key, span, option)
     except (CaseError, ValueError) as exc:
         fail(f"{option} {text!r}: {exc}")

@@ -119,7 +119,8 @@ def design_command(
     try:
         check_design(loaded, variables, seed)
     except ValueError as exc:
-        fail(str(exc).replace("design variable ", "--vary ").replace("design seed", "--seed"))
+        message = str(exc).replace("design variable ", "--vary ").replace("(band)", "(--band)")
+        fail(message.replace("design seed", "--seed"))
     if objective not in OBJECTIVES:
         fail(f"--objective {objective!r}: must be one of {', '.join(OBJECTIVES)}")
     for name, value, low in (

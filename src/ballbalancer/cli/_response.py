@@ -57,7 +57,9 @@ def response_command(
     units: SpeedUnitsOption = None,
 ) -> None:
     """Steady response against speed: the least whirl of a stable state with the balancer,
-    the rotor alone, and their ratio (the suppression), with where the rotor is balanced."""
+    the rotor alone, and their ratio (the suppression), with where the rotor is balanced.
+    A time-periodic case has no equilibria: its status, as `equilibria` gives it, and exit
+    status 1."""
     from ..analysis import response_curve
 
     loaded = load_case_or_exit(case, overrides)
@@ -76,6 +78,13 @@ def response_command(
             curve = response_curve(loaded, speeds)
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    if "status" in curve.attrs:  # a time-periodic case: no equilibria, as `equilibria` says
+        status, message = curve.attrs["status"], curve.attrs["message"]
+        if as_json:
+            typer.echo(json.dumps({"points": [], "status": status, "message": message}))
+        else:
+            wide_console().print(f"status: {status} — {message}", highlight=False)
+        raise typer.Exit(code=1)
     if limit is None:
         balanced = curve.balanced_stable_exists.values > 0
         rule = "a stable state within 5 % of ε at every balance station"

@@ -139,6 +139,7 @@ def simulate(
     and --resume finishes it."""
     from ..analysis import has_contact
     from ..transient import (
+        MAX_SAMPLES,
         MAX_T_END,
         IntegratorOptions,
         SpeedProfile,
@@ -154,6 +155,8 @@ def simulate(
     for option, value in (("--t-end", t_end), ("--until-settled", until_settled)):
         if value is not None and not (math.isfinite(value) and 0 < value <= MAX_T_END):
             fail(f"{option} {value!r}: must be a time > 0 and <= {MAX_T_END:g} s")
+    if not 2 <= samples <= MAX_SAMPLES:
+        fail(f"--samples {samples}: must be a whole number from 2 to {MAX_SAMPLES}")
     try:
         if until_settled is not None:
             check_until_settled(t_end, until_settled)  # before the estimate's probe

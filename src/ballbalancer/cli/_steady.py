@@ -62,20 +62,23 @@ def steady(
     gravity) — the role of `equilibria` for them: shooting on the forcing period 2π/ω from
     the equilibria of the autonomous counterpart and from lattice runs, with Floquet
     multipliers and stability; with --to, each continued in speed."""
-    from ..transient import continue_steady, steady_states
+    from ..transient import MAX_STEADY_POINTS, check_steady, continue_steady, steady_states
 
     loaded = load_case_or_exit(case, overrides)
     shown = speed_units(units, case)
     check_outputs(case, ("--plot", plot, "figure"))
-    if not 0 <= starts <= 10_000:
-        fail(f"--starts {starts}: must be a whole number from 0 to 10000")
-    if not 1 <= relax <= 100_000:
-        fail(f"--relax {relax}: must be a whole number of periods from 1 to 100000")
+    try:
+        check_steady(starts, relax)
+    except ValueError as exc:
+        message = str(exc).replace("steady starts × relax =", "--starts × --relax =")
+        fail(
+            message.replace("steady starts = ", "--starts ").replace("steady relax = ", "--relax ")
+        )
     if points is not None and to is None:
         fail(f"--points {points}: goes with --to (the speeds of each branch)")
     points = 20 if points is None else points
-    if not 2 <= points <= 1000:
-        fail(f"--points {points}: must be a whole number from 2 to 1000")
+    if not 2 <= points <= MAX_STEADY_POINTS:
+        fail(f"--points {points}: must be a whole number from 2 to {MAX_STEADY_POINTS}")
     try:
         target = None if to is None else parse_parameter_value("operation.speed", to, "--to")
     except (CaseError, ValueError) as exc:

@@ -103,6 +103,10 @@ def sweep(
     check_outputs(case, ("--out", out, "Zarr"))
     if not grid:
         fail("give at least one --grid KEY=SPEC, e.g. --grid operation.speed=50:500:100")
+    if workers is not None and workers < 0:
+        fail(f"--workers {workers}: must be a whole number >= 0 (0: serial)")
+    if chunk_points is not None and chunk_points < 1:
+        fail(f"--chunk-points {chunk_points}: must be a whole number >= 1")
     try:
         axes = [parse_grid(spec, loaded) for spec in grid]
     except ValueError as exc:
@@ -161,19 +165,38 @@ def _check_grid_cost(
 
 
 def run_grid(loaded: Case, axes: list[GridAxis], out: Path, **options: Any) -> SweepResult:
-    """:func:`~ballbalancer.sweep.run_sweep` with ``options``, or :func:`fail` naming why."""
+    """:func:`~ballbalancer.sweep.run_sweep` with ``options``, or :func:`fail` naming why
+    in the options' words."""
     from ..sweep import run_sweep
 
     try:
         return run_sweep(loaded, axes, out, **options)
     except (ValueError, FileExistsError, FileNotFoundError, ConnectionError) as exc:
-        fail(str(exc))
+        fail(_as_options(str(exc)))
+
+
+def _as_options(message: str) -> str:
+    """A :func:`~ballbalancer.sweep.run_sweep` message in the words of the command line
+    (``resume=True`` is ``--resume``, ``workers = 3`` is ``--workers 3``)."""
+    for words, option in (
+        ("resume=True", "--resume"),
+        ("workers = ", "--workers "),
+        ("chunk_points = ", "--chunk-points "),
+    ):
+        message = message.replace(words, option)
+    return message
 
 
 def report_grid(result: SweepResult, axes: list[GridAxis], label: str) -> None:
-    """The summary of a grid run (``label``: the command), and exit status 130 if it was
-    interrupted."""
+    """The summary of a grid run (``label``: the command); exit status 130 if it was
+    interrupted, and 1, with the status alone, for a time-periodic case (no equilibria:
+    nothing computed, no store written)."""
     console = Console()
+    if result.status is RESULTS.time_periodic:
+        console.print(
+            f"status: {result.status.name} — {result.message}", highlight=False, soft_wrap=True
+        )
+        raise typer.Exit(code=1)
     shape = " × ".join(f"{len(a)} {a.key}" for a in axes)
     rate = result.n_computed / result.wall_time if result.wall_time > 0 else float("nan")
     console.print(
@@ -184,7 +207,9 @@ def report_grid(result: SweepResult, axes: list[GridAxis], label: str) -> None:
         soft_wrap=True,
     )
     console.print(
-        f"status: {result.status.name} — {result.message}", highlight=False, soft_wrap=True
+        f"status: {result.status.name} — {_as_options(result.message)}",
+        highlight=False,
+        soft_wrap=True,
     )
     console.print(f"store: {result.path}", highlight=False, soft_wrap=True)
     console.print(

@@ -17,5 +17,6 @@ from ._figures import plot_response as plot_response
 from ._figures import plot_run_up as plot_run_up
 from ._figures import plot_stability_map as plot_stability_map
 from ._figures import plot_time_history as plot_time_history
+from ._view3d import MAX_EXAGGERATION as MAX_EXAGGERATION
 from ._view3d import characteristic_geometry as characteristic_geometry
 from ._view3d import plot_characteristic_3d as plot_characteristic_3d

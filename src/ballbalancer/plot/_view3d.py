@@ -20,7 +20,12 @@ if TYPE_CHECKING:
 
     from ..case import Case
 
-__all__ = ["characteristic_geometry", "plot_characteristic_3d"]
+__all__ = ["MAX_EXAGGERATION", "characteristic_geometry", "plot_characteristic_3d"]
+
+#: The largest factor on the whirl or the tilts of the 3D view: a whirl of 1 µm drawn 1 m
+#: wide, a tilt of 1 µrad drawn as 1 rad; beyond it the drawing overflows, or turns the
+#: rotor through whole turns.
+MAX_EXAGGERATION = 1e6
 
 
 def characteristic_geometry(case: Case, q: np.ndarray, plane: int = 0) -> dict[str, np.ndarray]:
@@ -75,9 +80,16 @@ def plot_characteristic_3d(
 
     ``exaggerate`` multiplies the whirl offset of C, ``tilt_exaggerate`` the tilts γ₁, γ₂
     (the drawing is then of the exaggerated state, where d_i need not vanish; the legend
-    gives d_i of the true state). The scene's axes are fitted to everything drawn, with a
-    margin, and the figure resizes with its container."""
+    gives d_i of the true state); each a finite factor > 0 and at most
+    :data:`MAX_EXAGGERATION` (ValueError naming it otherwise). The scene's axes are fitted to
+    everything drawn, with a margin, and the figure resizes with its container."""
     import plotly.graph_objects as go
+
+    for name, value in (("exaggerate", exaggerate), ("tilt_exaggerate", tilt_exaggerate)):
+        if not 0 < value <= MAX_EXAGGERATION:  # (False for nan too)
+            raise ValueError(
+                f"{name} = {value!r}: must be a factor > 0 and <= {MAX_EXAGGERATION:g}"
+            )
 
     shown = np.array(q, dtype=float)
     shown[:2] *= exaggerate

@@ -38,6 +38,7 @@ from ..analysis import (
 from ..case import SPEED_UNITS, Case, Layout, flatten, format_speed, parameter
 from ..model import appendix_13, symbols_for
 from ..plot import (
+    MAX_EXAGGERATION,
     plot_ball_positions,
     plot_bifurcation,
     plot_characteristic_3d,
@@ -245,7 +246,8 @@ class ReportOptions:
     Campbell diagram, rad/s (default 0.3–5 ω_c); ``run_up``: the speed profile of the run-up
     (default 0.3 ω_c to the case's speed over 10 s, then constant; a motor drives its own),
     over ``duration`` s; ``sections``: some of :data:`REPORT_SECTIONS`; ``exaggerate`` and
-    ``tilt_exaggerate``: the 3D view's factors on the whirl and on the tilt; ``units``: the
+    ``tilt_exaggerate``: the 3D view's factors on the whirl and on the tilt (> 0, at most
+    :data:`~ballbalancer.plot.MAX_EXAGGERATION`); ``units``: the
     unit of the speeds shown (one of :data:`~ballbalancer.case.SPEED_UNITS`)."""
 
     speeds: tuple[float, float] | None = None
@@ -275,8 +277,11 @@ class ReportOptions:
             )
         for name in ("exaggerate", "tilt_exaggerate"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"report {name} {value!r}: must be > 0")
+            if not (math.isfinite(value) and 0 < value <= MAX_EXAGGERATION):
+                raise ValueError(
+                    f"report {name} {value!r}: must be > 0 and <= {MAX_EXAGGERATION:g} (a "
+                    "factor; the 3D view overflows beyond)"
+                )
 
 
 def run_up_transient(case: Case, options: ReportOptions) -> Trajectory:

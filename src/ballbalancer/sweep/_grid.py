@@ -15,12 +15,10 @@ Each bound or value is a number in SI units or a string with units, converted wi
 
 from __future__ import annotations
 
-import itertools
 import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -249,13 +247,16 @@ def _parse_value(spec: str, entry: Parameter, text: str) -> float:
 def check_axes(case: Case, axes: Sequence[GridAxis]) -> None:
     """Check that the grid gives valid cases, before any point is computed.
 
-    Every value of every axis is checked against its registry entry (bounds and
-    magnitudes); up to ``_CASES_PER_AXIS`` of them (all of a short axis; else both ends
-    and evenly spaced ones) are also substituted into ``case`` as whole cases, and then
-    every corner of the grid (lowest or highest value of each axis) at once: the
-    constraints between parameters (``inertia_polar <= 2 inertia_transverse``, balls that
-    fit their track) are monotone in each, so if the corners are valid every point is.
-    (Building a case for each of 10⁶ values took minutes before the sweep said anything.)
+    Each key must name a parameter the case has (:meth:`Case.resolve`: no balancer key
+    but ``balls`` for the rotor alone, no plane or bearing beyond the case's).  Every value
+    of every axis is checked against its registry entry (bounds and magnitudes); up to
+    ``_CASES_PER_AXIS`` of them (all of a short axis; else both ends and evenly spaced
+    ones), the two ends first, are also substituted into ``case`` as whole cases, and then
+    every corner of the grid (lowest or highest value of each axis) at once
+    (:meth:`Case.check_ranges`): the constraints between parameters (``inertia_polar <= 2
+    inertia_transverse``, balls that fit their track) are monotone in each, so if the
+    corners are valid every point is.  (Building a case for each of 10⁶ values took minutes
+    before the sweep said anything.)
 
     Raises
     ------
@@ -270,6 +271,10 @@ def check_axes(case: Case, axes: Sequence[GridAxis]) -> None:
         )
     for axis in axes:
         entry = _entry(axis.key)
+        try:
+            case.resolve(axis.key)
+        except ValueError as exc:
+            raise ValueError(f"grid {axis.description!r}: {exc}") from None
         values = axis.values.tolist()
         for value in values if entry.kind == "quantity" else ():  # (counts: few, as cases)
             try:
@@ -280,20 +285,11 @@ def check_axes(case: Case, axes: Sequence[GridAxis]) -> None:
                     f"invalid: {exc}"
                 ) from None
         count = len(values) if entry.kind != "quantity" else min(len(values), _CASES_PER_AXIS)
-        picked = np.unique(np.linspace(0, len(values) - 1, count))
-        for index in picked.round().astype(int).tolist():
-            _check_point(case, {axis.key: values[index]}, axis.description)
+        picked = np.unique(np.linspace(0, len(values) - 1, count).round().astype(int))
+        ends_first = [int(picked[0]), int(picked[-1]), *picked[1:-1].tolist()]
+        for index in dict.fromkeys(ends_first):
+            case.check_ranges({axis.key: (values[index],)}, f"grid {axis.description!r}")
     if len(axes) > 1:
-        ends = [(axis.values[0].item(), axis.values[-1].item()) for axis in axes]
-        for corner in itertools.product(*ends):
-            overrides = {axis.key: value for axis, value in zip(axes, corner, strict=True)}
-            where = " and ".join(axis.description for axis in axes)
-            _check_point(case, overrides, where)
-
-
-def _check_point(case: Case, overrides: dict[str, Any], where: str) -> None:
-    try:
-        case.with_overrides(overrides)
-    except CaseError as exc:
-        shown = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
-        raise ValueError(f"grid {where!r}: at {shown} (SI) the case is invalid: {exc}") from None
+        where = " and ".join(axis.description for axis in axes)
+        ends = {axis.key: (axis.values[0].item(), axis.values[-1].item()) for axis in axes}
+        case.check_ranges(ends, f"grid {where!r}")

@@ -42,7 +42,7 @@ from rich.progress import (
 from rich.text import Text
 
 from .._status import RESULTS
-from ..analysis import MAP_FIELDS, MapField, summary_vector
+from ..analysis import MAP_FIELDS, MapField, find_equilibria, summary_vector
 from ..case import Case, apply_overrides
 from ._dask import dask_client, run_on_dask
 from ._grid import GridAxis, check_axes
@@ -64,17 +64,22 @@ class SweepAnalysis:
     ``name`` and ``settings`` are stored in the store, and a resume must match them;
     ``fields`` are its variables; ``point(case)`` gives their values at one point (it is
     sent to the Dask workers, so it must pickle: a module-level function or a
-    ``functools.partial`` of one); ``chunk_points`` is the default chunk size."""
+    ``functools.partial`` of one); ``chunk_points`` is the default chunk size;
+    ``equilibria``: whether it looks for equilibria, which a time-periodic case has none
+    of (:func:`run_sweep` then computes nothing)."""
 
     name: str
     fields: tuple[MapField, ...]
     point: Callable[[Case], np.ndarray]
     settings: dict[str, Any]
     chunk_points: int
+    equilibria: bool = False
 
 
 #: The sweep of the equilibria and their stability (:func:`summary_vector`).
-EQUILIBRIA = SweepAnalysis("equilibria", MAP_FIELDS, summary_vector, {}, DEFAULT_CHUNK_POINTS)
+EQUILIBRIA = SweepAnalysis(
+    "equilibria", MAP_FIELDS, summary_vector, {}, DEFAULT_CHUNK_POINTS, equilibria=True
+)
 
 
 @dataclass(frozen=True)
@@ -96,8 +101,10 @@ class SweepResult:
     wall_time : float
         Seconds this run took, cluster start-up included.
     status : RESULTS
-        ``RESULTS.successful`` (every point done) or ``RESULTS.interrupted`` (Ctrl-C; the
-        finished chunks are kept and the store can be resumed).
+        ``RESULTS.successful`` (every point done), ``RESULTS.interrupted`` (Ctrl-C; the
+        finished chunks are kept and the store can be resumed) or
+        ``RESULTS.time_periodic`` (equilibria asked of a time-periodic case: nothing
+        computed, no store written; the message is :func:`find_equilibria`'s).
     message : str
         A human-readable summary.
     """
@@ -195,7 +202,10 @@ def run_sweep(
     -------
     SweepResult
         ``status`` is ``RESULTS.interrupted`` after Ctrl-C: the cluster is closed and the
-        finished chunks are kept, so ``resume=True`` finishes the sweep.
+        finished chunks are kept, so ``resume=True`` finishes the sweep.  It is
+        ``RESULTS.time_periodic``, with nothing computed and no store written, where the
+        analysis looks for equilibria (:attr:`SweepAnalysis.equilibria`) and the case at a
+        corner of the grid is time-periodic (anisotropic bearings, transverse gravity).
 
     Raises
     ------
@@ -215,13 +225,19 @@ def run_sweep(
     if chunk_points is not None:
         check_chunk_points(chunk_points)
     path = Path(out)
+    periodic = _time_periodic(case, axes) if analysis.equilibria else None
+    if periodic is not None:
+        shape = tuple(len(axis) for axis in axes)
+        return SweepResult(
+            path, shape, math.prod(shape), 0, 0, time.perf_counter() - start, *periodic
+        )
     if path.exists() and not path.is_dir():
-        raise FileExistsError(f"{path} is a file, not a sweep store; give another --out")
+        raise FileExistsError(f"{path} is a file, not a sweep store; give another path")
     if path.exists():
         if not resume:
             raise FileExistsError(
-                f"{path} already exists; use --resume (resume=True) to continue that sweep, "
-                "or remove it to start again"
+                f"{path} already exists; pass resume=True to continue that sweep, or remove "
+                "it to start again"
             )
         store = SweepStore.open(path)
         store.check_matches(
@@ -229,7 +245,7 @@ def run_sweep(
         )
     elif resume:
         raise FileNotFoundError(
-            f"no sweep store at {path} to resume; leave out --resume to start a new sweep"
+            f"no sweep store at {path} to resume; leave out resume=True to start a new sweep"
         )
     else:
         points = analysis.chunk_points if chunk_points is None else chunk_points
@@ -313,7 +329,7 @@ def _fill(
         status = RESULTS.interrupted
         message = (
             f"interrupted after computing {computed} points this run; {left} of {n_points} "
-            "points left: rerun with --resume (resume=True) to finish"
+            "points left: rerun with resume=True to finish"
         )
     else:
         status = RESULTS.successful
@@ -343,24 +359,38 @@ def _check_grid(case: Case, axes: tuple[GridAxis, ...]) -> None:
     check_axes(case, axes)
 
 
+def _time_periodic(case: Case, axes: tuple[GridAxis, ...]) -> tuple[RESULTS, str] | None:
+    """The status and message of :func:`find_equilibria` where the case at a corner of
+    the grid is time-periodic (it has no equilibria); None where every corner is
+    autonomous."""
+    ends = [(axis.values[0].item(), axis.values[-1].item()) for axis in axes]
+    for corner in itertools.product(*ends):
+        overrides = {axis.key: value for axis, value in zip(axes, corner, strict=True)}
+        at = case.with_overrides(overrides)
+        if at.layout.periodic:
+            found = find_equilibria(at)
+            return found.status, found.message
+    return None
+
+
 def _resolve_mode(workers: int | None, scheduler: str | None) -> tuple[str, int | None]:
     """``("serial" | "local" | "external", number of local workers or None)``."""
     if workers is not None and (
         isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
     ):
-        raise ValueError(f"workers must be a whole number >= 0, got {workers!r}")
+        raise ValueError(f"workers = {workers!r}: must be a whole number >= 0 (0: serial)")
     if scheduler is None:
         if workers == 0:
             return "serial", None
         return "local", workers if workers is not None else _available_cores()
     if scheduler == "serial":
         if workers:
-            raise ValueError(f"scheduler 'serial' runs in this process; workers={workers} given")
+            raise ValueError(f"scheduler 'serial' runs in this process; workers = {workers} given")
         return "serial", None
     if "://" in scheduler:
         if workers is not None:
             raise ValueError(
-                f"workers={workers} applies to a local cluster only; the cluster at "
+                f"workers = {workers} applies to a local cluster only; the cluster at "
                 f"{scheduler} computes with its own workers"
             )
         return "external", None

@@ -105,7 +105,7 @@ def chunk_shape(shape: Sequence[int], chunk_points: int) -> tuple[int, ...]:
 def check_chunk_points(chunk_points: object) -> None:
     """Raise ValueError unless ``chunk_points`` is a whole number >= 1."""
     if isinstance(chunk_points, bool) or not isinstance(chunk_points, int) or chunk_points < 1:
-        raise ValueError(f"chunk_points must be a whole number >= 1, got {chunk_points!r}")
+        raise ValueError(f"chunk_points = {chunk_points!r}: must be a whole number >= 1")
 
 
 def chunk_blocks(shape: Sequence[int], chunks: Sequence[int]) -> list[tuple[slice, ...]]:

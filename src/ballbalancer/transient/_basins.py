@@ -302,12 +302,19 @@ def basin_estimate(
 ) -> BasinEstimate:
     """P(balanced) of ``case`` at its own speed, from ``options.samples`` random starts.
 
-    ``workers`` threads run the runs (default: all cores; the compiled integrator releases
-    the GIL); ``progress(done, total)`` is called after each run.
+    ``workers`` threads run the runs (a whole number >= 1; default None: all cores; the
+    compiled integrator releases the GIL); ``progress(done, total)`` is called after each
+    run.
 
     Raises ValueError for a case with a motor, a speed profile or a time-periodic layout
     (whose runs do not end on equilibria), or rolling friction (a zone of rest states,
-    not one)."""
+    not one), and for ``workers`` < 1."""
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise ValueError(
+            f"basin_estimate workers = {workers!r}: must be a whole number >= 1 (None: every core)"
+        )
     options = options or BasinOptions()
     refusal = basin_refusal(case)
     if refusal is not None:

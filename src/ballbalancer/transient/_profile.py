@@ -49,9 +49,12 @@ class SpeedProfile:
 
     @classmethod
     def ramp(cls, start: float, end: float, duration: float, *, at: float = 0.0) -> SpeedProfile:
-        """From ``start`` to ``end`` rad/s linearly over ``duration`` s beginning at ``at``."""
+        """From ``start`` to ``end`` rad/s linearly over ``duration`` s (> 0) beginning at
+        ``at`` s (a finite time >= 0; runs start at t = 0); ValueError otherwise."""
         if not duration > 0:
             raise ValueError(f"ramp duration = {duration!r} s: must be > 0")
+        if not (math.isfinite(at) and at >= 0):
+            raise ValueError(f"ramp at = {at!r} s: must be a finite time >= 0 (runs start at 0)")
         return cls((float(at), float(at + duration)), (float(start), float(end)))
 
     @classmethod

@@ -144,30 +144,59 @@ MAX_SAMPLES = 1_000_000
 MAX_T_END = 1e9
 
 
-def sample_times(t_end: float, t_eval: np.ndarray | None, samples: int) -> np.ndarray:
+def sample_times(
+    t_end: float, t_eval: Sequence[float] | np.ndarray | None, samples: int
+) -> np.ndarray:
+    """The output times of a run to ``t_end`` s: ``t_eval`` as given (1 to
+    :data:`MAX_SAMPLES` finite times, strictly increasing, within [0, t_end]) or, without
+    it, ``samples`` (2 to :data:`MAX_SAMPLES`) evenly from 0 to t_end; ValueError naming
+    the argument, the value and what is allowed otherwise."""
     if not (math.isfinite(t_end) and 0 < t_end <= MAX_T_END):
         raise ValueError(f"t_end = {t_end!r} s: must be a time > 0 and <= {MAX_T_END:g} s")
     if t_eval is None:
         if not 2 <= samples <= MAX_SAMPLES:
             raise ValueError(f"samples = {samples!r}: must be from 2 to {MAX_SAMPLES}")
-        t_eval = np.linspace(0.0, t_end, samples)
-    elif len(t_eval) > MAX_SAMPLES:
-        raise ValueError(f"t_eval: {len(t_eval)} times, at most {MAX_SAMPLES}")
-    t_eval = np.ascontiguousarray(t_eval, dtype=float)
-    if t_eval.ndim != 1 or np.any(np.diff(t_eval) <= 0) or t_eval[0] < 0 or t_eval[-1] > t_end:
-        raise ValueError("t_eval: must be strictly increasing times within [0, t_end]")
-    return t_eval
+        return np.linspace(0.0, t_end, samples)
+    times = np.ascontiguousarray(t_eval, dtype=float)
+    if times.ndim != 1 or not 1 <= times.size <= MAX_SAMPLES:
+        raise ValueError(
+            f"t_eval: {times.size} times of shape {times.shape}: give a 1-D sequence of 1 to "
+            f"{MAX_SAMPLES} times"
+        )
+    outside = ~((times >= 0) & (times <= t_end))  # (nan too)
+    if outside.any():
+        k = int(np.argmax(outside))
+        raise ValueError(
+            f"t_eval[{k}] = {float(times[k])!r} s: every time must be finite and within "
+            f"[0, t_end = {t_end!r}] s"
+        )
+    back = np.diff(times) <= 0
+    if back.any():
+        k = int(np.argmax(back))
+        raise ValueError(
+            f"t_eval[{k + 1}] = {float(times[k + 1])!r} s follows t_eval[{k}] = "
+            f"{float(times[k])!r} s: the times must be strictly increasing"
+        )
+    return times
 
 
 def initial_vector(
     case: Case, initial: Mapping[str, float | Sequence[float]] | np.ndarray | None
 ) -> np.ndarray:
+    """The start y0 of a run: :func:`initial_state` of named values, or a whole state
+    vector of ``2 (5 + n)`` finite values; ValueError naming the problem otherwise."""
     if not isinstance(initial, np.ndarray):
         return initial_state(case, initial)
     y0 = np.array(initial, dtype=float)
     if y0.shape != (2 * (5 + case.n_balls),):
         raise ValueError(
             f"initial: state vector of shape {y0.shape}, need ({2 * (5 + case.n_balls)},)"
+        )
+    bad = np.flatnonzero(~np.isfinite(y0))
+    if bad.size:
+        raise ValueError(
+            f"initial[{int(bad[0])}] = {float(y0[bad[0]])!r}: every value of the state vector "
+            "must be finite"
         )
     return y0
 

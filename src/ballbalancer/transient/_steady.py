@@ -36,13 +36,29 @@ from ._profile import SpeedProfile
 from ._setup import named_state, state_scales
 
 __all__ = [
+    "MAX_LATTICE_PERIODS",
+    "MAX_RELAX",
+    "MAX_STEADY_POINTS",
+    "MAX_STEADY_STARTS",
     "SteadyBranch",
     "SteadySet",
     "SteadyState",
     "autonomous_counterpart",
+    "check_steady",
     "continue_steady",
     "steady_states",
 ]
+
+#: The most lattice runs of :func:`steady_states` (``starts``).
+MAX_STEADY_STARTS = 1000
+#: The most forcing periods a run relaxes for before shooting (``relax``): 10⁴ periods are
+#: 2 s of simulated time at 30 000 rpm, 10 min at 10 rpm.
+MAX_RELAX = 10_000
+#: The most forcing periods of all lattice runs together (``starts × relax``): about a
+#: minute of integration for a two-ball rotor (10⁴ periods a second), more with more balls.
+MAX_LATTICE_PERIODS = 1_000_000
+#: The most speeds of a :func:`continue_steady` branch (``points``).
+MAX_STEADY_POINTS = 1000
 
 _SAME = 1e-6
 _SPEED = "operation.speed"
@@ -150,6 +166,28 @@ def _same(case: Case, a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.abs(gap / state_scales(case, case.operation.speed)).max() < _SAME)
 
 
+def check_steady(starts: int, relax: int) -> None:
+    """ValueError unless ``starts`` is a whole number from 0 to :data:`MAX_STEADY_STARTS`,
+    ``relax`` one from 1 to :data:`MAX_RELAX` and their product at most
+    :data:`MAX_LATTICE_PERIODS` (the settings of :func:`steady_states`; the messages name
+    them ``steady starts`` and ``steady relax``)."""
+    for name, value, low, high in (
+        ("starts", starts, 0, MAX_STEADY_STARTS),
+        ("relax", relax, 1, MAX_RELAX),
+    ):
+        whole = isinstance(value, int) and not isinstance(value, bool)
+        if not (whole and low <= value <= high):
+            what = " of forcing periods" if name == "relax" else ""
+            raise ValueError(
+                f"steady {name} = {value!r}: must be a whole number{what} from {low} to {high}"
+            )
+    if starts * relax > MAX_LATTICE_PERIODS:
+        raise ValueError(
+            f"steady starts × relax = {starts} × {relax} = {starts * relax} forcing periods "
+            f"of lattice runs: at most {MAX_LATTICE_PERIODS} in all"
+        )
+
+
 def steady_states(
     case: Case,
     *,
@@ -159,9 +197,13 @@ def steady_states(
 ) -> SteadySet:
     """The periodic steady states of time-periodic ``case`` (module docstring): from the
     equilibria of its autonomous counterpart, then from ``starts`` lattice runs of
-    ``relax`` forcing periods each (``starts=0``: none)."""
+    ``relax`` forcing periods each (``starts=0``: none).
+
+    Raises ValueError for an autonomous case (its steady states are equilibria) and for
+    settings :func:`check_steady` refuses (``relax`` < 1, too many periods in all)."""
     from ..analysis import find_equilibria
 
+    check_steady(starts, relax)
     if not case.layout.periodic:
         raise ValueError(
             "steady: this layout is autonomous (its steady states are equilibria); use "
@@ -231,7 +273,18 @@ def continue_steady(case: Case, state: np.ndarray, *, to: float, points: int = 2
     (:func:`~._cycle_shooting.shooting_branch`, the period forced to 2π/ω), which passes a
     fold of the branch (the speed turns back) — for the points left, or until the speed
     passes ``to``.  ``partial`` where a step fails there
-    too (the state lost)."""
+    too (the state lost).
+
+    Raises ValueError unless ``points`` is a whole number from 2 to
+    :data:`MAX_STEADY_POINTS` and ``to`` a finite speed > 0 rad/s."""
+    whole = isinstance(points, int) and not isinstance(points, bool)
+    if not (whole and 2 <= points <= MAX_STEADY_POINTS):
+        raise ValueError(
+            f"continue_steady points = {points!r}: must be a whole number from 2 to "
+            f"{MAX_STEADY_POINTS}"
+        )
+    if not (math.isfinite(to) and to > 0):
+        raise ValueError(f"continue_steady to = {to!r}: must be a finite speed > 0 rad/s")
     speeds: list[float] = []
     rows: list[PeriodicOrbit] = []
     whirls: list[float] = []
