@@ -2,12 +2,14 @@
 path, in one run.
 
 Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours, warm:
-- one orbit: :func:`ballbalancer.transient.shoot_orbit` (the exact Jacobian of the shooting
-  residual from the compiled variational equations, Broyden's steps on flows of the state
-  alone, and the monodromy matrix again at the orbit: its eigenvalues are the multipliers),
-  from the baseline's perturbed start;
-- a branch: pseudo-arclength shooting (``continue_cycle``'s), per cycle, from the last
-  two cycles of the collocation branch, 40 cycles;
+- one orbit: :func:`ballbalancer.transient.shoot_orbit` (Newton on the Radau IIA map of 40
+  steps over the period with its exact Jacobian, the monodromy matrix, at every iterate;
+  the orbit then checked by the DOP853 flow at rtol 1e-10), from the baseline's perturbed
+  start;
+- a branch: pseudo-arclength shooting (``continue_cycle``'s), from the last two cycles of
+  the collocation branch towards 80 rad/s, for 40 and for 200 cycles: the family ends in a
+  homoclinic orbit at 99.7102 rad/s, where the period grows without bound, so its later
+  cycles are long (up to ~16 s) and need finer meshes;
 - collocation: :func:`ballbalancer.transient.hopf_cycle_branch` per cycle of a 6-cycle branch.
 Baseline: sympy
 ``lambdify`` of the same model, ``numpy.linalg.solve`` for q̈, SciPy ``solve_ivp``
@@ -15,9 +17,6 @@ Baseline: sympy
 residual φ_T(y₀) − y₀ with x_c(y₀) fixed, from the collocation orbit of the same speed
 perturbed by 1e-3 in one ball angle; then the monodromy by central differences of the flow.
 Goal (issue 13): one orbit with its multipliers ≤ 50 ms warm; a 200-point branch ≤ 5 s.
-Not met: one monodromy matrix over the 6 s period takes ~55 ms here (1240 DOP853 steps at
-rtol 1e-10, bound by accuracy: SciPy's Radau IIA needs 3950), and an orbit needs two
-(``transient/_orbit.py`` has the arithmetic).
 
 Run:  python benchmarks/bench_cycles.py
 """
@@ -100,25 +99,31 @@ def main() -> None:
     t_orbit = min(times)
     assert orbit is not None
     before = (branch.states[k - 1], float(branch.periods[k - 1]), float(branch.values[k - 1]))
-    start = time.perf_counter()
-    shot = shooting_branch(
-        at,
-        "operation.speed",
-        branch.states[k],
-        float(branch.periods[k]),
-        to=80.0,
-        points=40,
-        step=1e-2,
-        before=before,
-    )
-    per_shot = (time.perf_counter() - start) / len(shot)
+    shots = {}
+    for points in (40, 200):
+        start = time.perf_counter()
+        shot = shooting_branch(
+            at,
+            "operation.speed",
+            branch.states[k],
+            float(branch.periods[k]),
+            to=80.0,
+            points=points,
+            step=1e-2,
+            before=before,
+        )
+        shots[points] = (time.perf_counter() - start, shot)
     start = time.perf_counter()
     period, multipliers, nfev = baseline_orbit(at, guess, float(branch.periods[k]))
     t_base = time.perf_counter() - start
     print(f"ours, one orbit:    {t_orbit:.3f} s (shooting with its multipliers, warm, best of 5)")
-    print(
-        f"ours, branch:       {per_shot:.3f} s per cycle ({len(shot)} cycles, {shot.status.name})"
-    )
+    for points, (spent, shot) in shots.items():
+        print(
+            f"ours, branch of {points:3d}: {spent:.2f} s for {len(shot)} cycles "
+            f"({1e3 * spent / len(shot):.0f} ms a cycle, {shot.status.name}; periods "
+            f"{shot.periods[0]:.2f} … {shot.periods[-1]:.2f} s, speed down to "
+            f"{shot.values[-1]:.6f} rad/s)"
+        )
     print(f"ours, collocation:  {per_collocated:.3f} s per cycle")
     print(f"baseline:           {t_base:.3f} s for one orbit ({nfev} flows, then the monodromy)")
     print(f"ratio (one orbit):  {t_base / t_orbit:.1f}x")
@@ -135,10 +140,11 @@ def main() -> None:
         f"second |multiplier|: ours {np.sort(np.abs(orbit.multipliers))[-2]:.8f}, "
         f"baseline {second:.8f}"
     )
+    spent, shot = shots[200]
     print(
         f"goals: one orbit <= 0.05 s ({'met' if t_orbit <= 0.05 else 'NOT met'}); "
-        f"200-point branch <= 5 s ({'met' if 200 * per_shot <= 5 else 'NOT met'}: "
-        f"{200 * per_shot:.0f} s)"
+        f"200-point branch <= 5 s ({'met' if spent <= 5 and len(shot) == 200 else 'NOT met'}: "
+        f"{spent:.1f} s for {len(shot)} cycles)"
     )
 
 

@@ -221,19 +221,23 @@ def test_a_fold_met_in_long_steps_is_passed_without_the_step_vanishing() -> None
     at 60 rad/s ``--to 250`` stopped on ZeroDivisionError: near the fold each failed step
     was halved four times afresh after every success, so the steps shrank towards the
     fold until two speeds were equal.  A step is now halved down to 1/16 of the first in
-    all; then the branch goes on by arclength.  Of the two steady states, the stable one
-    meets the fold at 83.5294 rad/s (7 steps in speed from 4.44 rad/s, none shorter than
-    1/16 of that, then arclength), turns back unstable with a real multiplier through +1
-    (|μ − 1| = 4e-4 at the turn), and the other goes on to 100 rad/s."""
+    all; then the branch goes on by arclength.  Of the four steady states (one stable),
+    the stable one meets the fold at 83.5294 rad/s (7 steps in speed from 4.44 rad/s, none
+    shorter than 1/16 of that, then arclength) and turns back unstable with a real
+    multiplier through +1 (|μ − 1| = 4e-4 at the turn); the unstable one with both balls
+    together meets the same fold from the other side; the other two go on to 100 rad/s."""
     from ballbalancer import reference_case
 
     horizontal = {"environment.gravity": 9.81, "environment.gravity_direction": '"transverse"'}
     case = reference_case().with_overrides({**horizontal, "operation.speed": 60.0})
     found = steady_states(case, starts=4)
     branches = [continue_steady(case, s.state, to=100.0, points=10) for s in found.states]
-    assert [len(b.folds) for b in branches] == [1, 0]
-    folded, onward = branches
+    assert [len(b.folds) for b in branches] == [1, 0, 0, 1]
+    assert [s.stability for s in found.states] == ["stable", *["unstable"] * 3]
+    folded, onward, together = branches[0], branches[1], branches[3]
     assert onward.speeds[-1] == pytest.approx(100.0) and onward.status.name == "successful"
+    assert together.folds[0] == pytest.approx(83.5294, abs=1e-2)
+    assert found.states[3].state[5] == pytest.approx(found.states[3].state[6])
     assert folded.status.name == "successful", folded.message
     assert folded.folds[0] == pytest.approx(83.5294, abs=1e-3)
     assert "7 by steps in speed" in folded.message

@@ -18,7 +18,9 @@ __all__ = [
     "cholesky_solve_columns",
     "cholesky_substitute",
     "lu_determinant_sign",
+    "lu_factor",
     "lu_solve",
+    "lu_substitute_columns",
 ]
 
 
@@ -80,7 +82,7 @@ def cholesky_solve_columns(
 
 
 @jit
-def _lu_factor(work: np.ndarray, order: np.ndarray) -> tuple[float, float]:
+def lu_factor(work: np.ndarray, order: np.ndarray) -> tuple[float, float]:
     """LU with partial pivoting of ``work`` in place (multipliers below the diagonal), the
     row order in ``order``.  Returns (smallest/largest pivot magnitude, sign of det); the
     ratio is 0.0 if a pivot is exactly zero."""
@@ -129,7 +131,7 @@ def lu_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray, work: np.ndar
         for j in range(n):
             work[i, j] = matrix[i, j]
     order = np.empty(n, dtype=np.int64)
-    ratio, _ = _lu_factor(work, order)
+    ratio, _ = lu_factor(work, order)
     if ratio == 0.0:
         return 0.0
     permuted = np.empty(n)
@@ -155,4 +157,32 @@ def lu_determinant_sign(matrix: np.ndarray, work: np.ndarray) -> float:
     for i in range(n):
         for j in range(n):
             work[i, j] = matrix[i, j]
-    return _lu_factor(work, np.empty(n, dtype=np.int64))[1]
+    return lu_factor(work, np.empty(n, dtype=np.int64))[1]
+
+
+@jit
+def lu_substitute_columns(
+    work: np.ndarray, order: np.ndarray, columns: np.ndarray, out: np.ndarray
+) -> None:
+    """``out = matrix⁻¹ columns`` from the factors of :func:`lu_factor` (``work``, ``order``)
+    of ``matrix``; ``out`` may not be ``columns``."""
+    n = work.shape[0]
+    width = columns.shape[1]
+    for i in range(n):
+        for c in range(width):
+            out[i, c] = columns[order[i], c]
+    for i in range(n):
+        for j in range(i):
+            weight = work[i, j]
+            if weight != 0.0:
+                for c in range(width):
+                    out[i, c] -= weight * out[j, c]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            weight = work[i, j]
+            if weight != 0.0:
+                for c in range(width):
+                    out[i, c] -= weight * out[j, c]
+        inverse = 1.0 / work[i, i]
+        for c in range(width):
+            out[i, c] *= inverse

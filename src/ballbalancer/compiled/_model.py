@@ -19,27 +19,21 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from functools import cache, lru_cache
+from functools import lru_cache
 from pathlib import Path
-from typing import Any, NamedTuple, TypeVar
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from .._cache import writable_cache_dir
-from .._status import BranchEnd
+from .._status import BranchEnd, IntegratorStatus
 from ..case import PARAMETERS, Layout, TorsionalDampingFrame, check_frame
-from . import _arclength, _contact, _dop853, _dynamics, _equilibrium, _variational
+from . import _arclength, _contact, _dop853, _dynamics, _equilibrium, _radau, _variational
 from ._arclength import ArclengthProblem, TraceControls, TracedPoints
+from ._arguments import as_floats, as_matrix, as_typed
 from ._equilibrium import Descriptions, NewtonResults, NewtonSettings
-from ._integration import (
-    ContactSet,
-    Integration,
-    MotorDrive,
-    Run,
-    SpeedTable,
-    StepControl,
-)
+from ._integration import ContactSet, Integration, MotorDrive, Run, SpeedTable, StepControl
 from ._jit import clear_numba_cache
 from ._kernels import KERNELS, SPECS, KernelTable
 from ._machine import LoadedKernels, load_kernels, python_kernel
@@ -189,7 +183,7 @@ class CompiledModel:
     def mass_matrix(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """M(q)."""
         out = np.empty((self.size, self.size))
-        self.kernel("mass")(_vec(q), _vec(params), out)
+        self.kernel("mass")(as_floats(q), as_floats(params), out)
         return out
 
     def forcing(
@@ -198,20 +192,22 @@ class CompiledModel:
         """f(q, u, ω̇) of M q̈ = f."""
         mass = np.empty((self.size, self.size))
         out = np.empty(self.size)
-        self.kernel("mass_forcing")(_vec(q), _vec(u), _vec(params), omega_d, mass, out)
+        self.kernel("mass_forcing")(
+            as_floats(q), as_floats(u), as_floats(params), omega_d, mass, out
+        )
         return out
 
     def residual(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """E(q): the 5+n equilibrium equations in the Appendix's sign."""
         out = np.empty(self.size)
-        self.kernel("residual")(_vec(q), _vec(params), out)
+        self.kernel("residual")(as_floats(q), as_floats(params), out)
         return out
 
     def jacobian(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """∂E/∂q, exact."""
         values = np.empty(self.size)
         out = np.empty((self.size, self.size))
-        self.kernel("equilibrium")(_vec(q), _vec(params), values, out)
+        self.kernel("equilibrium")(as_floats(q), as_floats(params), values, out)
         return out
 
     # --- drivers -----------------------------------------------------------------------
@@ -220,7 +216,7 @@ class CompiledModel:
         """dy/dt of the first-order system; raises if M(q) is not positive definite."""
         out = np.empty(2 * self.size)
         if not _dynamics.rhs_once(
-            self.kernels("transient"), _vec(y), _vec(params), float(omega_d), out
+            self.kernels("transient"), as_floats(y), as_floats(params), float(omega_d), out
         ):
             raise FloatingPointError("mass matrix not positive definite at this state")
         return out
@@ -229,20 +225,24 @@ class CompiledModel:
         """The rhs ``count`` times in a compiled loop (a checksum): the benchmark of its
         throughput."""
         return float(
-            _dynamics.rhs_repeat(self.kernels("transient"), _vec(y), _vec(params), 0.0, int(count))
+            _dynamics.rhs_repeat(
+                self.kernels("transient"), as_floats(y), as_floats(params), 0.0, int(count)
+            )
         )
 
     def characteristic_distance(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """Eq. (32): d_i (m) for each ball at state q (NaN where undefined)."""
         out = np.empty(self.n_balls)
-        _equilibrium.characteristic(self.kernels("equilibria"), _vec(q), _vec(params), out)
+        _equilibrium.characteristic(
+            self.kernels("equilibria"), as_floats(q), as_floats(params), out
+        )
         return out
 
     def equilibrium_state_matrix(self, q: np.ndarray, params: np.ndarray) -> np.ndarray:
         """The 2(5+n)×2(5+n) linearisation of dy/dt at an equilibrium q (u = 0, ω̇ = 0)."""
         out = np.empty((2 * self.size, 2 * self.size))
         if not _equilibrium.equilibrium_state_matrix(
-            self.kernels("equilibria"), _vec(q), _vec(params), out
+            self.kernels("equilibria"), as_floats(q), as_floats(params), out
         ):
             raise FloatingPointError("mass matrix not positive definite at this state")
         return out
@@ -251,7 +251,7 @@ class CompiledModel:
         """The linearisation ∂(dy/dt)/∂y at any state y = (q, u): [[0, I], [M⁻¹ ∂(f − M q̈)/∂q,
         M⁻¹ ∂f/∂u]], from the kernels and numpy (a call from Python: nothing to compile)."""
         size = self.size
-        q, u, p = _vec(np.array(y[:size])), _vec(np.array(y[size:])), _vec(params)
+        q, u, p = as_floats(np.array(y[:size])), as_floats(np.array(y[size:])), as_floats(params)
         mass, forcing = np.empty((size, size)), np.empty(size)
         self.kernel("mass_forcing")(q, u, p, float(omega_d), mass, forcing)
         try:
@@ -260,7 +260,7 @@ class CompiledModel:
             raise FloatingPointError("mass matrix not positive definite at this state") from None
         acc = np.linalg.solve(mass, forcing)
         jq, ju = np.empty((size, size)), np.empty((size, size))
-        self.kernel("linearization")(q, u, _vec(acc), p, float(omega_d), jq, ju)
+        self.kernel("linearization")(q, u, as_floats(acc), p, float(omega_d), jq, ju)
         out = np.zeros((2 * size, 2 * size))
         out[:size, size:] = np.eye(size)
         out[size:, :size] = np.linalg.solve(mass, jq)
@@ -282,9 +282,9 @@ class CompiledModel:
         )
         _equilibrium.newton_starts(
             kernels,
-            _matrix(starts),
-            _vec(params),
-            _typed(settings),
+            as_matrix(starts),
+            as_floats(params),
+            as_typed(settings),
             results,
         )
         return results
@@ -300,7 +300,7 @@ class CompiledModel:
             np.empty((count, size, size)),
             np.empty((count, self.n_balls)),
         )
-        ok = _equilibrium.describe_batch(kernels, _matrix(states), _vec(params), out)
+        ok = _equilibrium.describe_batch(kernels, as_matrix(states), as_floats(params), out)
         return out if ok else None
 
     def tangent(
@@ -310,7 +310,9 @@ class CompiledModel:
         of the bordered determinant (0: singular)."""
         kernels = self._ready("continue")
         out = np.empty(self.size + 1)
-        det = _arclength.tangent(kernels, _vec(z), _vec(reference), _typed(problem), out)
+        det = _arclength.tangent(
+            kernels, as_floats(z), as_floats(reference), as_typed(problem), out
+        )
         return out, float(det)
 
     def correct(
@@ -325,9 +327,9 @@ class CompiledModel:
         """The point on the branch that the corrector reaches from ``z_pred`` (fixing
         direction·(z − z_pred) = 0), or None if it does not converge."""
         kernels = self._ready("continue")
-        z = _vec(z_pred).copy()
+        z = as_floats(z_pred).copy()
         limits = float(tolerance), int(max_iterations)
-        args = _vec(z_pred), _vec(direction), _typed(problem), *limits
+        args = as_floats(z_pred), as_floats(direction), as_typed(problem), *limits
         ok, _ = _arclength.corrector(kernels, z, *args)
         return z if ok else None
 
@@ -341,15 +343,15 @@ class CompiledModel:
         points = TracedPoints(
             np.empty((rows, width)), np.empty((rows, width)), np.empty(rows), np.empty(rows)
         )
-        typed = _typed(problem), _typed(controls)
-        count, end = _arclength.trace_branch(kernels, _vec(z0), _vec(t0), *typed, points)
+        typed = as_typed(problem), as_typed(controls)
+        count, end = _arclength.trace_branch(kernels, as_floats(z0), as_floats(t0), *typed, points)
         return Trace(TracedPoints(*(a[:count] for a in points)), BranchEnd(end))
 
     def branch_state_matrices(self, points: np.ndarray, problem: ArclengthProblem) -> np.ndarray:
         """The state matrix at rest at every scaled branch point."""
         kernels = self._ready("continue")
         out = np.empty((points.shape[0], 2 * self.size, 2 * self.size))
-        _arclength.branch_state_matrices(kernels, _matrix(points), _typed(problem), out)
+        _arclength.branch_state_matrices(kernels, as_matrix(points), as_typed(problem), out)
         return out
 
     def integrate(self, run: Run, out: np.ndarray, step_times: np.ndarray) -> Integration:
@@ -359,17 +361,17 @@ class CompiledModel:
         if run.contact is not None:
             task = "contact" if run.drive is None else "drive+contact"
         kernels = self._ready(task)
-        settings = _typed(run.profile), _typed(run.steps), _typed(run.settle)
+        settings = as_typed(run.profile), as_typed(run.steps), as_typed(run.settle)
         t_span = float(run.t0), float(run.t_end)
-        drive = None if run.drive is None else _typed(run.drive)
-        contact = None if run.contact is None else _typed(run.contact)
+        drive = None if run.drive is None else as_typed(run.drive)
+        contact = None if run.contact is None else as_typed(run.contact)
         with catching_interrupts():
             result = _dop853.integrate(
                 kernels,
                 run.y,
                 *t_span,
-                _vec(run.t_eval),
-                _vec(run.p),
+                as_floats(run.t_eval),
+                as_floats(run.p),
                 *settings,
                 out,
                 step_times,
@@ -397,13 +399,42 @@ class CompiledModel:
             kernels,
             state,
             float(t_end),
-            _vec(params),
+            as_floats(params),
             int(phase_slot),
             float(phase0),
-            _typed(steps),
+            as_typed(steps),
             phi,
         )
         return Integration(*result), state, phi
+
+    def radau_flow(
+        self,
+        y: np.ndarray,
+        t_end: float,
+        params: np.ndarray,
+        fractions: np.ndarray,
+        scale: np.ndarray,
+        phase_slot: int,
+        phase0: float = 0.0,
+        monodromy: bool = True,
+        index: int = -1,
+        delta: float = 0.0,
+    ) -> tuple[IntegratorStatus, np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """y(t_end) in Radau IIA steps of t_end × ``fractions`` and, with ``monodromy``, Φ of
+        that discrete map and, for a parameter ``index`` ≥ 0, ∂y/∂p[index] (differences
+        ±``delta``) (:func:`._radau.radau_flow`): the outcome, the end state, Φ, ∂y/∂p."""
+        tableau = _radau.radau_tableau()
+        state = as_floats(np.array(y, dtype=float))
+        width = len(state) if monodromy else 0
+        phi, sensitivity = np.empty((width, width)), np.empty(width)
+        args = float(t_end), as_floats(params), int(phase_slot), float(phase0)
+        mesh = as_floats(fractions), tableau.a, tableau.c, as_floats(scale)
+        code, _ = _radau.radau_flow(
+            self._ready("cycles"), state, *args, *mesh, int(index), float(delta), phi, sensitivity
+        )
+        if not monodromy:
+            return IntegratorStatus(code), state, None, None
+        return IntegratorStatus(code), state, phi, sensitivity if index >= 0 else None
 
     def contact_event(
         self,
@@ -419,7 +450,7 @@ class CompiledModel:
         become what they are after the impact (``impact``) or after the parted pairs are
         opened and touching ones resolved; False if a contact problem has no solution."""
         kernels = self._ready("contact")
-        args = float(t), y, _vec(params), _typed(profile), _typed(contact), bool(impact)
+        args = float(t), y, as_floats(params), as_typed(profile), as_typed(contact), bool(impact)
         return bool(_dop853.contact_event(kernels, *args))
 
     @staticmethod
@@ -428,7 +459,7 @@ class CompiledModel:
         ``matrix`` (:func:`._contact.solve_lcp`, Murty's principal pivoting); None if it
         fails."""
         z, w = np.empty(len(vector)), np.empty(len(vector))
-        return (z, w) if _contact.solve_lcp(_matrix(matrix), _vec(vector), z, w) else None
+        return (z, w) if _contact.solve_lcp(as_matrix(matrix), as_floats(vector), z, w) else None
 
     def motor_accelerations(
         self,
@@ -443,9 +474,9 @@ class CompiledModel:
         kernels = self._ready("drive" if contact is None else "drive+contact")
         out = np.empty(states.shape[0])
         omega = PARAMETERS["operation.speed"].index
-        typed = _typed(drive)
-        touching = None if contact is None else _typed(contact)
-        args = _matrix(states), _vec(params), omega, typed, touching
+        typed = as_typed(drive)
+        touching = None if contact is None else as_typed(contact)
+        args = as_matrix(states), as_floats(params), omega, typed, touching
         return out if _dynamics.motor_samples(kernels, *args, out) else None
 
     def torque_samples(
@@ -461,48 +492,9 @@ class CompiledModel:
         touch at rest at a sample act there (its ``closed`` flags are overwritten)."""
         kernels = self._ready("simulate" if contact is None else "contact")
         out = np.full((times.shape[0], 3), np.nan)
-        args = _vec(times), _matrix(states), _vec(params), _typed(profile)
-        typed = None if contact is None else _typed(contact)
+        args = as_floats(times), as_matrix(states), as_floats(params), as_typed(profile)
+        typed = None if contact is None else as_typed(contact)
         return out if _dop853.torque_samples(kernels, *args, typed, out) else None
-
-
-def _vec(values: object) -> np.ndarray:
-    """``values`` as a writable C-contiguous float64 array (copied only if need be): the
-    one array type the drivers are compiled for — a read-only one would compile them
-    again."""
-    if isinstance(values, np.ndarray) and values.dtype == np.float64:
-        flags = values.flags
-        if flags.c_contiguous and flags.writeable:
-            return values
-    return np.require(values, dtype=np.float64, requirements=["C", "W"])
-
-
-def _matrix(values: np.ndarray) -> np.ndarray:
-    return _vec(values).reshape(values.shape)
-
-
-_CASTS: dict[str, Callable[[Any], Any]] = {
-    "np.ndarray": _vec,
-    "IndexArray": lambda values: np.require(values, dtype=np.int64, requirements=["C", "W"]),
-    "FlagArray": lambda values: np.require(values, dtype=np.bool_, requirements=["C", "W"]),
-    "float": float,
-    "int": int,
-    "bool": bool,
-}
-T = TypeVar("T", bound=tuple)
-
-
-def _typed(values: T) -> T:
-    """A driver's NamedTuple argument with every field of the type its annotation names:
-    the drivers are compiled for exactly these types."""
-    casts = _casts(type(values))
-    return type(values)(*(cast(v) for cast, v in zip(casts, values, strict=True)))
-
-
-@cache
-def _casts(kind: type) -> tuple[Callable[[Any], Any], ...]:
-    hints = kind.__annotations__  # strings or ForwardRefs of them: "np.ndarray", …
-    return tuple(_CASTS[str(getattr(hint, "__forward_arg__", hint))] for hint in hints.values())
 
 
 def _stamp() -> str:

@@ -39,13 +39,13 @@ from ._jit import jit
 from ._kernels import linearization, mass_forcing
 from ._linalg import cholesky_factor, cholesky_substitute
 
-__all__ = ["variational_flow"]
+__all__ = ["mass_gain", "variational_flow"]
 
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
 
 
 @jit(internal=True)
-def _gain(factor, jq, ju, gain):
+def mass_gain(factor, jq, ju, gain):
     """G = M⁻¹ [Jq, Ju] with the Cholesky factor L of M: L Lᵀ G = [Jq, Ju] solved for all
     2s columns at once, row by row (the rows contiguous)."""
     size, width = gain.shape
@@ -89,7 +89,7 @@ def _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, dz, work):
     for i in range(size):
         dz[i] = u[i]
         dz[size + i] = acc[i]
-    _gain(factor, jq, ju, gain)
+    mass_gain(factor, jq, ju, gain)
     rates = width + size * width  # Φ's rows: Φ_q (s rows), then Φ_u (s rows)
     for i in range(width, rates):  # dΦ_q = Φ_u
         dz[i] = z[size * width + i]

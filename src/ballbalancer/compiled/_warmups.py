@@ -73,6 +73,7 @@ def _warm_cycles(model: CompiledModel) -> None:
     p = np.ones(len(model.layout.parameter_names()))
     steps = StepControl(1e-8, np.ones(width + width * width), np.inf, 1e-3, 1)
     model.variational_flow(np.zeros(width), 0.0, p, steps, -1)
+    model.radau_flow(np.zeros(width), 0.0, p, np.ones(1), np.ones(width), -1)
 
 
 #: Each task's warm-up: its drivers, called once with the types of real calls.

@@ -4,13 +4,15 @@ The unknowns are x = (y₀/s, T/T₀, μ/μ̂) (μ̂ = max(|μ₀|, 1)); the equ
 shooting residual (φ_T(y₀; μ) − y₀ − 2π k)/s, the Poincaré phase condition
 ⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the pseudo-arclength step
 ⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller 1977; the shooting
-form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §4).  Newton's
-matrix is exact in y₀ and T (the monodromy matrix Φ(T) and F(y(T)), from the variational
-equations of :class:`~._orbit.OrbitFlow`) and a central difference of the flow in μ, at the
-last cycle; Broyden's updates keep it while the corrector converges fast.  The
-multipliers of each cycle are the eigenvalues of Φ(T) at the converged cycle, so the
-branch passes folds of cycles (μ turning) and reports them, with the crossings of the
-unit circle (:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
+form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §4).  The flow
+is :class:`~._orbit.OrbitFlow`'s Radau map; Newton's matrix, formed at every iterate, is
+exact in y₀ (its monodromy matrix Φ), F(y(T)) in T, and ∂y(T)/∂μ from differences of the
+field at each step carried by the steps' exact Jacobians.  Each cycle is checked by the
+DOP853 flow (:meth:`~._orbit.OrbitFlow.closure`, whose 401 samples give its max whirl),
+and the Radau steps halved where it fails.  The multipliers of each cycle are the
+eigenvalues of Φ at the converged cycle, so the branch passes folds of cycles (μ turning)
+and reports them, with the crossings of the unit circle
+(:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
 solved at μ = ``to`` exactly, once the branch has passed it.
 
 A time-periodic layout (anisotropic bearings, transverse gravity) continued in the speed ω
@@ -30,7 +32,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import Case
 from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
-from ._orbit import OrbitFlow, chord_newton, measure_orbit
+from ._orbit import OrbitFlow, checked_solution, chord_newton, orbit_measures
 
 __all__ = ["shooting_branch"]
 
@@ -51,13 +53,14 @@ class _Cycle:
     turns: np.ndarray
     residual: float
     blocks: np.ndarray
+    max_whirl: float
 
 
 class _Shooting:
     """The scaled unknowns, the flow and Newton's corrector."""
 
     def __init__(self, case: Case, key: str, period: float) -> None:
-        self.flow = OrbitFlow(case, key)
+        self.flow = OrbitFlow(case, key, method="radau", period=period)
         self.key = key
         self.forced = case.layout.periodic
         if self.forced and key != "operation.speed":
@@ -83,42 +86,63 @@ class _Shooting:
     ) -> _Cycle | None:
         """Newton from ``x`` on the shooting residual, the phase condition at ``anchor``
         (a cycle's x) and the last row ``row``·x = ``target`` (a fixed μ, or the
-        arclength step); None if it does not converge.  Newton's matrix is formed from
-        ``blocks`` (a nearby cycle's, :class:`_Cycle`), or else from Φ(T) at the first
-        iterate, and kept with Broyden's rank-one updates while the residual at least
-        halves a step and until it is a hundredth of the tolerance (each step then one flow
-        of the state alone); then Φ(T) is integrated again.  A cycle is accepted only on the
-        residual of that last variational flow."""
+        arclength step); None if it does not converge, or if no Radau mesh passes the
+        DOP853 check.  Newton's first matrix is formed from ``blocks`` (a nearby cycle's,
+        :class:`_Cycle`), the later ones afresh at each iterate (a DOP853 flow keeps one
+        with Broyden's updates, :func:`~._orbit.chord_newton`).  A cycle is accepted only
+        on the residual of an iterate whose Φ it keeps."""
         phase = self._phase(anchor)
         jac = None if blocks is None else self._matrix(blocks, self._phase(x, phase), row)
         known = None if blocks is None else blocks[:, self.width + 1]
+
+        flow = self.flow
 
         def evaluate(x: np.ndarray, fresh: bool) -> tuple[np.ndarray, tuple[Any, ...]]:
             y, period, mu = self.unpack(x)
             if not (period > 0 and math.isfinite(period) and np.all(np.isfinite(x))):
                 raise FloatingPointError("the iterate left the domain")
-            if fresh:
-                end, phi = self.flow.variational(y, period, mu)
+            change = None
+            if fresh and flow.cheap_monodromy:
+                end, phi, change = flow.sensitivities(y, period, mu, self._step)
+            elif fresh:
+                end, phi = flow.variational(y, period, mu)
             else:
-                end, phi = self.flow.end(y, period, mu), None
+                end, phi = flow.end(y, period, mu), None
             value, turns = self._value(x, y, end, anchor, phase, row, target)
-            return value, (end, phi, turns)
+            return value, (end, phi, turns, change)
 
         def matrix(x: np.ndarray, data: tuple[Any, ...]) -> np.ndarray:
             nonlocal known
-            blocks = self._blocks(data[1], data[0], *self.unpack(x))
+            blocks = self._blocks(data[1], data[0], *self.unpack(x), self._mu_column(data[3]))
             known = blocks[:, self.width + 1]
             return self._matrix(blocks, self._phase(x, phase), row)
 
-        try:
-            found = chord_newton(x, evaluate, matrix, np.linalg.solve, _TOLERANCE, _NEWTON, jac)
-        except (FloatingPointError, np.linalg.LinAlgError):
+        def solve(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, Any] | None:
+            newton = flow.cheap_monodromy
+            return chord_newton(
+                x, evaluate, matrix, np.linalg.solve, _TOLERANCE, _NEWTON, jac, newton
+            )
+
+        checked = checked_solution(flow, solve, x, self.unpack)
+        if checked is None:
             return None
-        if found is None:
-            return None
-        x, value, (end, phi, turns) = found  # ∂φ/∂μ kept from the last matrix, if any
-        blocks = self._blocks(phi, end, *self.unpack(x), known)
-        return _Cycle(x, phi, turns, float(np.abs(value[: self.width]).max()), blocks)
+        x, value, (end, phi, turns, change) = checked.found
+        times, states = checked.times, checked.states
+        if flow.adapted:  # the next cycle's mesh, along this one
+            flow.adapt(times, states)
+        mu_column = known if change is None else self._mu_column(change)
+        blocks = self._blocks(phi, end, *self.unpack(x), mu_column)
+        whirl = orbit_measures(times, states, times[-1], turns).max_whirl
+        return _Cycle(x, phi, turns, float(np.abs(value[: self.width]).max()), blocks, whirl)
+
+    @property
+    def _step(self) -> float:
+        """The difference step in μ of ∂φ/∂μ."""
+        return _DIFFERENCE * self.mu_scale
+
+    def _mu_column(self, change: np.ndarray | None) -> np.ndarray | None:
+        """μ̂ ∂φ/∂μ / s from the flow's ∂y(T)/∂μ, or None."""
+        return None if change is None else self.mu_scale * change / self.flow.scale
 
     def _value(
         self,
@@ -176,7 +200,7 @@ class _Shooting:
         blocks[:, :w] = (phi - np.eye(w)) * flow.scale[None, :] / flow.scale[:, None]
         blocks[:, w] = self.period0 * flow.field(end, mu) / flow.scale
         if mu_column is None:
-            step = _DIFFERENCE * self.mu_scale
+            step = self._step
             change = flow.end(y, period, mu + step) - flow.end(y, period, mu - step)
             mu_column = self.mu_scale * change / (2 * step) / flow.scale
         blocks[:, w + 1] = mu_column
@@ -187,13 +211,11 @@ class _Shooting:
         """Newton's matrix: ``blocks`` over the second condition's row and the last row."""
         return np.vstack([blocks, phase, row])
 
-    def row(self, case: Case, cycle: _Cycle) -> CycleRow:
+    def row(self, cycle: _Cycle) -> CycleRow:
         y, period, mu = self.unpack(cycle.x)
         multipliers = np.linalg.eigvals(cycle.phi)
         multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-        at = case.with_overrides({self.key: mu})
-        whirl = measure_orbit(at, y, period, cycle.turns).max_whirl
-        return CycleRow(mu, 0.0, period, whirl, y, multipliers)
+        return CycleRow(mu, 0.0, period, cycle.max_whirl, y, multipliers)
 
 
 def shooting_branch(
@@ -269,7 +291,7 @@ def shooting_branch(
                 f"like −ln|μ − μ_h|): the branch does not reach {to:.8g}"
             )
             break
-    rows = [shooting.row(case, c) for c in cycles]
+    rows = [shooting.row(c) for c in cycles]
     summary = f"{len(rows)} cycles continued by shooting from {parameter} = {mu0:.8g}" + message
     return assemble_branch(case, parameter, None, rows, status, summary)
 

@@ -1,4 +1,4 @@
-r"""Periodic orbits at constant speed, by shooting with the variational equations.
+r"""Periodic orbits at constant speed, by shooting on a Radau collocation map.
 
 An autonomous orbit (the rotating-frame equations of a time-invariant layout) solves
 φ_T(y₀) − y₀ − 2π k = 0 for (y₀, T) with x_c(y₀) fixed (the phase condition: the section
@@ -7,25 +7,26 @@ circulate relative to the rotor return modulo 2π).  A time-periodic layout (ani
 bearings, transverse gravity: the spin angle φ = ω t enters) has a forced period, T = 2π/ω
 times the number of turns asked for, and every component of y₀ free.
 
-Newton's Jacobian is exact at the first iterate: [Φ(T) − I, F(y(T))] with the monodromy
-matrix Φ(T) = ∂φ_T/∂y₀ integrated with the flow
-(:meth:`~ballbalancer.compiled.CompiledModel.variational_flow`, the compiled DOP853 at
-rtol 1e-10).  It is kept, with Broyden's rank-one updates, for steps that each take one
-flow of the state alone (a fifth of the cost), while the residual at least halves a step
-and until it is a hundredth of the tolerance; then Φ(T) is integrated again.  The orbit
-is accepted only on the residual of that last variational flow, so the residual and Φ(T)
-are those of one discrete flow and one multiplier is 1 to ~1e-12.  Φ(T)'s eigenvalues are
-then the Floquet multipliers; one of them is 1 for an autonomous orbit (the flow along
-it).  Stable: every other multiplier inside the unit circle (all of them, for a forced
-orbit).
+The flow is the discrete map of N fixed Radau IIA steps over the period (4 stages, order
+7, L-stable: :mod:`ballbalancer.compiled._radau`), which gives its exact Jacobian, the
+monodromy matrix Φ_N, at a sixth more than the map alone: Newton's matrix
+[Φ_N − I, F(y(T))] is formed afresh at every iterate (:func:`chord_newton` with
+``newton``), and its eigenvalues at the orbit are the Floquet multipliers; one of them is
+1 for an autonomous orbit (the flow along it).  Stable: every other multiplier inside the
+unit circle (all of them, for a forced orbit).  This is the condensed collocation of AUTO
+(Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §3) on a uniform mesh.
 
-The floor of the cost, on the reference rotor's Hopf cycle (T = 6.05 s; the state matrix
-has |λ| up to 712/s against the cycle's 1 rad/s): DOP853 takes about 1240 steps for the
-period at rtol 1e-10 and 700 at 1e-8, where SciPy's Radau IIA (order 5) takes 3950 and
-1250, so the period is bound by accuracy, not by stiffness alone, and an implicit method
-would not shorten it.  Φ(T) costs ~40 µs a step (the exact linearisation at each of 12
-stages), and an orbit takes at least two such flows: the first Jacobian, and Φ(T) at the
-orbit.
+Every orbit is then checked by an independent integrator: the adaptive DOP853 at rtol
+1e-10 from the orbit's state over its period must close it to
+:data:`CLOSURE_TOLERANCE` (scaled; :meth:`OrbitFlow.closure`); where it does not, or where
+a step's Newton fails, the Radau steps are halved (from :data:`RADAU_STEPS`, up to
+:data:`REFINEMENTS` times) and the orbit solved again.
+
+On the reference rotor's Hopf cycle (T = 6.05 s, the state matrix with |λ| up to 712/s
+against the cycle's 1 rad/s): 40 Radau steps close the DOP853 flow to 2e-11 and give the
+multipliers to 1e-11, in ~3.5 ms with Φ, where the DOP853 takes 1240 steps (bound by the
+fast modes) and ~55 ms with its variational equations (``method="dop853"``, kept as the
+check).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -47,10 +48,17 @@ from ._setup import phase_slot, state_scales
 __all__ = [
     "CHORD_POLISH",
     "CHORD_RATE",
+    "CHECK_SAMPLES",
+    "CLOSURE_TOLERANCE",
+    "CheckedSolution",
+    "FLOW_METHODS",
     "FLOW_RTOL",
+    "RADAU_STEPS",
+    "REFINEMENTS",
     "OrbitFlow",
     "OrbitMeasures",
     "PeriodicOrbit",
+    "checked_solution",
     "chord_newton",
     "floquet_label",
     "measure_orbit",
@@ -59,7 +67,7 @@ __all__ = [
     "shoot_orbit",
 ]
 
-#: The flow's relative tolerance for shooting and monodromy matrices.  On the planar
+#: The DOP853 flow's relative tolerance (orbits' checks, ``method="dop853"``).  On the planar
 #: rotor's circulating orbit (T = 4.34 s) the flow closes the orbit to 3e-11 (scaled) and
 #: the trivial multiplier is 1 to 3e-12 at 1e-10; at 1e-12, to 3e-11 and 1e-12 (2× the time).
 FLOW_RTOL = 1e-10
@@ -80,15 +88,48 @@ CHORD_RATE = 0.5
 _OMEGA = PARAMETERS["operation.speed"].index
 #: A multiplier this close to the unit circle is neither inside nor outside: ``marginal``.
 _CIRCLE = 1e-6
+#: The flows of :class:`OrbitFlow`.
+FLOW_METHODS = ("dop853", "radau")
+#: The Radau IIA steps over one duration that an :class:`OrbitFlow` starts from.  On the
+#: reference rotor's Hopf cycle (T = 6.05 s) 40 steps close the DOP853 flow (rtol 1e-10)
+#: from the Radau orbit to 2e-11 (scaled), 20 steps to 1.4e-9 (order 7).
+RADAU_STEPS = 40
+#: An orbit's DOP853 closure (:meth:`OrbitFlow.closure`) above this refines the Radau
+#: steps, up to :data:`REFINEMENTS` times.
+CLOSURE_TOLERANCE = 1e-8
+REFINEMENTS = 4
+#: The DOP853 check's samples over the period: the orbit's measures, and its Radau mesh.
+CHECK_SAMPLES = 401
 
 
 class OrbitFlow:
     """The flow of a case at constant speed, with one parameter ``key`` free to change
     (``None``: none): its end state and monodromy matrix over any time, and the field.
     The state scale ``scale`` (:func:`~._setup.state_scales` at the case's speed) weighs
-    the tolerances and the residuals."""
+    the tolerances and the residuals.
 
-    def __init__(self, case: Case, key: str | None = None) -> None:
+    ``method`` (:data:`FLOW_METHODS`): ``"dop853"``, the adaptive DOP853 at
+    :data:`FLOW_RTOL` with the variational equations, or ``"radau"``, the discrete map of
+    Radau IIA steps and its exact Jacobian (:mod:`ballbalancer.compiled._radau`) for the
+    orbits of about ``period`` (s): :attr:`radau_steps` steps over a duration near it,
+    that many per period over longer ones (:meth:`refine` doubles them).  :meth:`closure`
+    is the DOP853 flow's check of an orbit, whichever the method."""
+
+    def __init__(
+        self,
+        case: Case,
+        key: str | None = None,
+        method: str = "dop853",
+        period: float | None = None,
+    ) -> None:
+        if method not in FLOW_METHODS:
+            raise ValueError(f"method = {method!r}: must be one of {', '.join(FLOW_METHODS)}")
+        if method == "radau" and not (period is not None and period > 0):
+            raise ValueError(f"period = {period!r}: a Radau flow needs the orbits' period (> 0)")
+        self.method = method
+        self.period = period
+        self.mesh = np.full(RADAU_STEPS, 1.0 / RADAU_STEPS)
+        self.adapted = False
         self.case = case
         self.model = compile_model(case.layout)
         self.params = case.parameter_vector()
@@ -116,11 +157,53 @@ class OrbitFlow:
         p[self.index] = mu
         return p
 
+    @property
+    def cheap_monodromy(self) -> bool:
+        """Whether Φ costs about as much as the flow alone (``"radau"``), so that Newton
+        takes it at every iterate."""
+        return self.method == "radau"
+
+    @property
+    def radau_steps(self) -> int:
+        """The Radau steps over one period (of lengths T × :attr:`mesh`)."""
+        return len(self.mesh)
+
+    def refine(self) -> bool:
+        """Halve every Radau step, at most :data:`REFINEMENTS` times from
+        :data:`RADAU_STEPS`; False if they are at their shortest."""
+        if self.radau_steps >= RADAU_STEPS * 2**REFINEMENTS:
+            return False
+        self.mesh = np.repeat(self.mesh / 2, 2)
+        return True
+
+    def adapt(self, times: np.ndarray, states: np.ndarray) -> None:
+        """Place the Radau steps along the orbit sampled at ``times`` (over one period from
+        0, ``states`` its rows), their number kept: each step covers an equal share of the
+        integral of |y‴|^(1/3) (scaled; plus a fifth of its mean, so that no stretch is
+        left bare), de Boor's equidistribution, as AUTO adapts its mesh; :attr:`adapted`
+        then says so.  On the reference rotor's cycle of period 15.67 s near its homoclinic
+        end, 80 steps so placed close the orbit to 2.9e-7 where 80 even steps leave 7.8e-6;
+        on the planar rotor's circulating orbit (4.34 s) even steps do 4× better, so a mesh
+        follows the orbit only once an even one has failed (:func:`checked_solution`)."""
+        middle = 0.5 * (times[1:] + times[:-1])
+        rates = np.diff(states / self.scale, axis=0) / np.diff(times)[:, None]
+        third = np.gradient(np.gradient(rates, middle, axis=0), middle, axis=0)
+        density = np.linalg.norm(third, axis=1) ** (1 / 3)
+        density += 2e-1 * density.mean() + 1e-300
+        monitor = np.concatenate([[0.0], np.cumsum(density * np.diff(times))])
+        levels = np.linspace(0.0, monitor[-1], self.radau_steps + 1)
+        self.mesh = np.diff(np.interp(levels, monitor, times / times[-1]))
+        self.adapted = True
+
     def variational(
         self, y0: np.ndarray, duration: float, mu: float | None = None, phase0: float = 0.0
     ) -> tuple[np.ndarray, np.ndarray]:
         """y(duration) and Φ(duration) from y0 (a time-periodic layout's spin angle starting
         at ``phase0``); raises FloatingPointError if the flow fails."""
+        if self.method == "radau":
+            end, phi, _ = self._radau(y0, duration, mu, phase0, True)
+            assert phi is not None
+            return end, phi
         done, end, phi = self.model.variational_flow(
             np.asarray(y0, dtype=float),
             duration,
@@ -133,18 +216,86 @@ class OrbitFlow:
             raise FloatingPointError(f"the variational flow failed: {done.status.name}")
         return end, phi
 
+    def sensitivities(
+        self, y0: np.ndarray, duration: float, mu: float, step: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """y(duration), Φ(duration) and ∂y(duration)/∂μ of the free parameter (central
+        differences ±``step`` of the field at each step, propagated by the steps' exact
+        Jacobians) from y0, by the Radau map; raises FloatingPointError if it fails."""
+        assert self.method == "radau" and self.index >= 0
+        end, phi, change = self._radau(y0, duration, mu, 0.0, True, step)
+        assert phi is not None and change is not None
+        return end, phi, change
+
+    def _radau(
+        self,
+        y0: np.ndarray,
+        duration: float,
+        mu: float | None,
+        phase0: float,
+        monodromy: bool,
+        step: float = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """The Radau map (refined where a step's Newton fails: the steps too long for the
+        orbit's fastest part, up to :data:`REFINEMENTS` times in all)."""
+        assert self.period is not None
+        periods = max(1, round(duration / self.period))
+        while True:
+            status, end, phi, change = self.model.radau_flow(
+                np.asarray(y0, dtype=float),
+                duration,
+                self._params(mu),
+                np.tile(self.mesh, periods) / periods,
+                self.scale,
+                self.phase_slot,
+                phase0,
+                monodromy,
+                self.index if step > 0 else -1,
+                step,
+            )
+            if status != IntegratorStatus.STEP_TOO_SMALL or not self.refine():
+                break
+        if status != IntegratorStatus.REACHED_END:
+            raise FloatingPointError(f"the Radau flow failed: {status.name}")
+        return end, phi, change
+
     def end(self, y0: np.ndarray, duration: float, mu: float | None = None) -> np.ndarray:
         """y(duration) from y0 (the flow alone, cheaper than :meth:`variational`); raises
         FloatingPointError if it fails."""
+        if self.method == "radau":
+            return self._radau(y0, duration, mu, 0.0, False)[0]
+        return self._dop853_end(y0, duration, mu)[0]
+
+    def closure(self, y0: np.ndarray, period: float, mu: float | None = None) -> float:
+        """The scaled gap max |φ_T(y0) − y0 − 2π k|/s of the DOP853 flow at
+        :data:`FLOW_RTOL`: an orbit's check by an integrator independent of the Radau
+        map; raises FloatingPointError if the flow fails."""
+        return self.closure_samples(y0, period, mu, 0)[0]
+
+    def closure_samples(
+        self, y0: np.ndarray, period: float, mu: float | None, samples: int
+    ) -> tuple[float, np.ndarray, np.ndarray]:
+        """:meth:`closure`, with the DOP853 flow's ``samples`` states evenly over the period
+        (0 … T) and their times, for the orbit's measures."""
+        times = np.linspace(0.0, float(period), samples)
+        end, states = self._dop853_end(y0, period, mu, times)
+        gap, _ = self.winding(y0, end)
+        return float(np.abs(gap).max()), times, states
+
+    def _dop853_end(
+        self, y0: np.ndarray, duration: float, mu: float | None, times: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         p = self._params(mu)
         speed = float(p[_OMEGA])  # a constant profile sets ω from its table
         table = SpeedTable(np.zeros(1), np.array([speed]), self.phase_slot)
         y = np.array(y0, dtype=float)
-        run = Run(y, float(duration), np.zeros(0), p, table, self._state_steps, self._settle)
-        done = self.model.integrate(run, np.zeros((0, len(y))), np.zeros(0))
+        times = np.zeros(0) if times is None else times
+        out = np.zeros((len(times), len(y)))
+        run = Run(y, float(duration), times, p, table, self._state_steps, self._settle)
+        done = self.model.integrate(run, out, np.zeros(0))
         if done.status != IntegratorStatus.REACHED_END:
             raise FloatingPointError(f"the flow failed: {done.status.name}")
-        return y
+        return y, out
 
     def field(self, y: np.ndarray, mu: float | None = None) -> np.ndarray:
         """dy/dt at y (at t = 0 of a forced layout)."""
@@ -163,8 +314,9 @@ class OrbitFlow:
 class PeriodicOrbit(ReadOnlyArrays):
     """A periodic orbit: one ``state`` y₀ on it, its ``period`` (s), the ``turns`` each
     ball makes per period, the Floquet ``multipliers`` (largest modulus first),
-    ``stability``, the shooting residual (scaled), and whether the orbit is ``autonomous``
-    (one trivial multiplier) or forced (a time-periodic layout)."""
+    ``stability``, the shooting residual (scaled), whether the orbit is ``autonomous``
+    (one trivial multiplier) or forced (a time-periodic layout), and its ``closure`` by
+    the DOP853 flow (:meth:`OrbitFlow.closure`, scaled: the independent check)."""
 
     state: np.ndarray
     period: float
@@ -173,6 +325,7 @@ class PeriodicOrbit(ReadOnlyArrays):
     stability: str
     residual: float
     autonomous: bool = True
+    closure: float = math.nan
 
     @property
     def trivial_multiplier_error(self) -> float:
@@ -212,7 +365,7 @@ def shoot_orbit(
     """The periodic orbit near (y_guess, period_guess), or None if Newton does not bring
     the scaled residual below ``tolerance`` in 12 steps (module docstring).  For a
     time-periodic layout ``period_guess`` is the forced period and stays fixed."""
-    flow = OrbitFlow(case)
+    flow = OrbitFlow(case, method="radau", period=period_guess)
     autonomous = not case.layout.periodic
     width = 2 * flow.size
     free = np.arange(1, width) if autonomous else np.arange(width)  # x_c on the section
@@ -235,22 +388,62 @@ def shoot_orbit(
     def matrix(x: np.ndarray, data: tuple[Any, ...]) -> np.ndarray:
         return _newton_matrix(flow, data[1], data[0], free, autonomous)
 
+    def solve(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, Any] | None:
+        return chord_newton(
+            x, evaluate, matrix, _least_squares, tolerance, _MAX_NEWTON, newton=True
+        )
+
     start = base[free] / scale
     if autonomous:
         start = np.append(start, float(period_guess))
-    try:
-        found = chord_newton(start, evaluate, matrix, _least_squares, tolerance, _MAX_NEWTON)
-    except FloatingPointError:
+    checked = checked_solution(flow, solve, start, lambda x: (*unknowns(x), None))
+    if checked is None:
         return None
-    if found is None:
-        return None
-    x, value, (_, phi, turns) = found
+    x, value, (_, phi, turns) = checked.found
     y, period = unknowns(x)
+    closure = checked.closure
     norm = float(np.abs(value).max())
     multipliers = np.linalg.eigvals(phi)
     multipliers = multipliers[np.argsort(-np.abs(multipliers))]
     label = floquet_label(multipliers, autonomous)
-    return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous)
+    return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous, closure)
+
+
+class CheckedSolution(NamedTuple):
+    """An orbit that passed the DOP853 check: the Newton result ``found`` (x, residual,
+    data), its ``closure`` and the check's ``times`` and ``states`` over the period."""
+
+    found: tuple[np.ndarray, np.ndarray, Any]
+    closure: float
+    times: np.ndarray
+    states: np.ndarray
+
+
+def checked_solution(
+    flow: OrbitFlow,
+    solve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, Any] | None],
+    x: np.ndarray,
+    orbit_of: Callable[[np.ndarray], tuple[np.ndarray, float, float | None]],
+) -> CheckedSolution | None:
+    """Newton from ``x`` (``solve``: :func:`chord_newton` on ``flow``'s map), then the
+    DOP853 check of the orbit ``orbit_of(x)`` = (y₀, T, μ) (:meth:`OrbitFlow.closure`);
+    where it exceeds :data:`CLOSURE_TOLERANCE` the Radau steps are halved and placed along
+    the orbit (:meth:`OrbitFlow.refine`, :meth:`OrbitFlow.adapt`) and Newton goes on from
+    there.  None where Newton fails, a flow fails, or no mesh passes."""
+    while True:
+        try:
+            found = solve(x)
+            if found is None:
+                return None
+            x = found[0]
+            closure, times, states = flow.closure_samples(*orbit_of(x), CHECK_SAMPLES)
+        except (FloatingPointError, np.linalg.LinAlgError):
+            return None
+        if closure <= CLOSURE_TOLERANCE:
+            return CheckedSolution(found, closure, times, states)
+        if not flow.refine():
+            return None
+        flow.adapt(times, states)
 
 
 def chord_newton(
@@ -261,6 +454,7 @@ def chord_newton(
     tolerance: float,
     iterations: int,
     jac: np.ndarray | None = None,
+    newton: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, Any] | None:
     """Newton on a shooting residual whose exact matrix is dear: ``evaluate(x, fresh)``
     gives the residual and its data (``fresh``: with Φ(T), which ``matrix(x, data)`` needs);
@@ -268,13 +462,15 @@ def chord_newton(
     rank-one updates while the residual at least halves a step (:data:`CHORD_RATE`) and
     until it is a hundredth of the tolerance (:data:`CHORD_POLISH`); then the iterate is
     evaluated fresh, and accepted only on that residual.  ``solve(matrix, value)`` gives the
-    step's −δ.  Returns (x, residual, fresh data) of the accepted iterate, or None after
+    step's −δ.  With ``newton`` every iterate is evaluated fresh (Newton's method: for a
+    matrix that costs about as much as the residual, as :attr:`OrbitFlow.cheap_monodromy`
+    says).  Returns (x, residual, fresh data) of the accepted iterate, or None after
     ``iterations``; raises FloatingPointError where the residual or the matrix is not
     finite, or the step cannot be solved."""
     before, last, delta = math.inf, np.zeros(0), np.zeros(0)
     x = np.array(x, dtype=float)
     for _ in range(iterations):
-        fresh = jac is None
+        fresh = jac is None or newton
         value, data = evaluate(x, fresh)
         norm = float(np.abs(value).max())
         if not fresh and (norm < CHORD_POLISH * tolerance or norm > CHORD_RATE * before):
