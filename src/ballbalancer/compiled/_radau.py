@@ -6,19 +6,21 @@ ODEs II*, 2nd ed. 1996, §IV.5)
 
     Y_i = y_k + h Σ_j a_ij F(t_k + c_i h, Y_j),    i = 1 … m,    y_{k+1} = Y_m (c_m = 1),
 
-by Newton with the exact block matrix M = I − h (a_ij J(Y_j)), J = ∂F/∂y from the
-``linearization`` kernel, from the collocation polynomial of the step before, extended.
-The derivative of the step, P_k = ∂y_{k+1}/∂y_k, is the last block row of M⁻¹ (1 ⊗ I),
-and Φ_N = P_{N−1} ⋯ P_0 is the exact Jacobian of the discrete map: the monodromy matrix of
-the collocation, as AUTO condenses it (Doedel, Keller & Kernévez, Int. J. Bifurcation
-Chaos 1 (1991) 493, §3).  L-stability keeps the fast, damped rotor modes (|λ| ≈ 700/s on
+by Newton in the stage rates U alone (y = (q, u), F = (u, q̈); the positions follow them,
+Q_i = q_k + h Σ_j a_ij U_j), with the exact matrix K = I − h (a_ij Gu_j) −
+h² (Σ_j a_ij a_jl Gq_j) of the gains G = ∂q̈/∂(q, u) from the ``linearization`` kernel (s
+unknowns a stage, not 2s), from the collocation polynomial of the step before, extended.
+The derivative of the step, P_k = ∂y_{k+1}/∂y_k, comes from the same factors of K, and
+Φ_N = P_{N−1} ⋯ P_0 is the exact Jacobian of the discrete map: the monodromy matrix of the
+collocation, as AUTO condenses it (Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1
+(1991) 493, §3).  L-stability keeps the fast, damped rotor modes (|λ| ≈ 700/s on
 the reference rotor, stiff at h ≈ 0.1 s) damped, with multipliers near 0, where Gauss
 collocation would put them near the unit circle.
 
 This is the periodic orbits' flow (:class:`~ballbalancer.transient.OrbitFlow`): on the
 reference rotor's Hopf cycle (T = 6.05 s) m = 4 and N = 40 close the orbit and give its
 period and multipliers within 1e-10 of the DOP853 variational flow at rtol 1e-10
-(:mod:`._variational`), at a tenth of its cost.
+(:mod:`._variational`), in ~3.3 ms against its ~55 ms.
 """
 
 from __future__ import annotations
