@@ -7,20 +7,22 @@ circulate relative to the rotor return modulo 2π).  A time-periodic layout (ani
 bearings, transverse gravity: the spin angle φ = ω t enters) has a forced period, T = 2π/ω
 times the number of turns asked for, and every component of y₀ free.
 
-The flow is the discrete map of N fixed Radau IIA steps over the period (4 stages, order
-7, L-stable: :mod:`ballbalancer.compiled._radau`), which gives its exact Jacobian, the
+The flow is the discrete map of N Radau IIA steps over the period (4 stages, order 7,
+L-stable: :mod:`ballbalancer.compiled._radau`), which gives its exact Jacobian, the
 monodromy matrix Φ_N, at a sixth more than the map alone: Newton's matrix
 [Φ_N − I, F(y(T))] is formed afresh at every iterate (:func:`chord_newton` with
 ``newton``), and its eigenvalues at the orbit are the Floquet multipliers; one of them is
 1 for an autonomous orbit (the flow along it).  Stable: every other multiplier inside the
 unit circle (all of them, for a forced orbit).  This is the condensed collocation of AUTO
-(Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §3) on a uniform mesh.
+(Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §3): its mesh is
+uniform, or placed along the orbit once a uniform one has failed (:meth:`OrbitFlow.adapt`).
 
 Every orbit is then checked by an independent integrator: the adaptive DOP853 at rtol
 1e-10 from the orbit's state over its period must close it to
 :data:`CLOSURE_TOLERANCE` (scaled; :meth:`OrbitFlow.closure`); where it does not, or where
 a step's Newton fails, the Radau steps are halved (from :data:`RADAU_STEPS`, up to
-:data:`REFINEMENTS` times) and the orbit solved again.
+:data:`REFINEMENTS` times), placed along the orbit, and the orbit solved again
+(:func:`checked_solution`).
 
 On the reference rotor's Hopf cycle (T = 6.05 s, the state matrix with |λ| up to 712/s
 against the cycle's 1 rad/s): 40 Radau steps close the DOP853 flow to 2e-11 and give the
@@ -111,9 +113,10 @@ class OrbitFlow:
     ``method`` (:data:`FLOW_METHODS`): ``"dop853"``, the adaptive DOP853 at
     :data:`FLOW_RTOL` with the variational equations, or ``"radau"``, the discrete map of
     Radau IIA steps and its exact Jacobian (:mod:`ballbalancer.compiled._radau`) for the
-    orbits of about ``period`` (s): :attr:`radau_steps` steps over a duration near it,
-    that many per period over longer ones (:meth:`refine` doubles them).  :meth:`closure`
-    is the DOP853 flow's check of an orbit, whichever the method."""
+    orbits of about ``period`` (s): :attr:`radau_steps` steps of lengths T × :attr:`mesh`
+    over a duration T near it, that many per period over longer ones (:meth:`refine`
+    halves them, :meth:`adapt` places them along an orbit).  :meth:`closure` is the DOP853
+    flow's check of an orbit, whichever the method."""
 
     def __init__(
         self,
