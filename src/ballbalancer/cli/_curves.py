@@ -27,13 +27,12 @@ def parse_span(text: str, option: str) -> tuple[str, float, float]:
     if ":" not in span:
         fail(f"{option} {text!r}: write KEY=LOW:HIGH, e.g. balancer.ball_damping=0.005:0.03")
     try:
-        parameter(key)
+        entry = parameter(key)
     except ValueError:
-        pass  # unknown: the registry's message below lists the continuous keys
-    else:
-        if not parameter(key).continuable:
-            listed = ", ".join(PARAMETERS.keys_where("continuable"))
-            fail(f"{option} {text!r}: {key} cannot be continued; continuous parameters: {listed}")
+        entry = None  # unknown: the registry's message below lists the continuous keys
+    if entry is not None and not entry.continuable:
+        listed = ", ".join(PARAMETERS.keys_where("continuable"))
+        fail(f"{option} {text!r}: {key} cannot be continued; continuous parameters: {listed}")
     try:
         parameter(key, need="continuable")
         low, high = parse_bounds(key, span, option)

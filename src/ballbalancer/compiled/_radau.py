@@ -34,9 +34,8 @@ from numpy.polynomial import polynomial
 from .._status import IntegratorStatus
 from ..case import PARAMETERS
 from ._jit import jit
-from ._kernels import linearization, mass_forcing
-from ._linalg import cholesky_factor, cholesky_substitute, lu_factor, lu_substitute_columns
-from ._variational import mass_gain
+from ._linalg import lu_factor, lu_substitute_columns
+from ._variational import acceleration
 
 __all__ = ["RADAU_STAGES", "RadauTableau", "radau_flow", "radau_tableau"]
 
@@ -73,24 +72,6 @@ def _integral(c: np.ndarray, j: int, upper: float) -> float:
 def radau_tableau(stages: int = RADAU_STAGES) -> RadauTableau:
     """The tableau of Radau IIA with ``stages`` stages (made once per count)."""
     return RadauTableau(stages)
-
-
-@jit(internal=True)
-def _acceleration(kernels, t, q, u, local, phase, omega, work, acc, gain, with_gain):
-    """q̈ at (t, q, u) into ``acc`` and, ``with_gain``, G = ∂q̈/∂(q, u) into ``gain``
-    (s × 2s); False if M(q) is not positive definite.  ``phase`` = (slot, φ₀)."""
-    phase_slot, phase0 = phase
-    mass, forcing, factor, jq, ju = work
-    if phase_slot >= 0:
-        local[phase_slot] = phase0 + omega * t
-    mass_forcing(kernels, q, u, local, 0.0, mass, forcing)
-    if not cholesky_factor(mass, factor):
-        return False
-    cholesky_substitute(factor, forcing, acc)
-    if with_gain:
-        linearization(kernels, q, u, acc, local, 0.0, jq, ju)
-        mass_gain(factor, jq, ju, gain)
-    return True
 
 
 @jit(internal=True)
@@ -187,7 +168,7 @@ def _parameter_column(kernels, t, h, tableau, stage, local, index, delta, omega,
             speed = omega + shift if index == _OMEGA else omega
             target = high[j] if side == 0 else low[j]
             at = t + nodes[j] * h
-            if not _acceleration(
+            if not acceleration(
                 kernels,
                 at,
                 positions[j],
@@ -275,7 +256,7 @@ def radau_flow(
         t += h
         before, h = h, t_end * fractions[k]
         if k == 0:  # the explicit Euler guess
-            if not _acceleration(
+            if not acceleration(
                 kernels, t, q0, u0, local, phase, omega, work, accelerations[0], gains[0], False
             ):
                 return IntegratorStatus.SINGULAR_MASS_MATRIX, iterations
@@ -298,7 +279,7 @@ def radau_flow(
             iterations += 1
             _positions(q0, h, tableau_a, rates, positions)
             for i in range(stages):
-                if not _acceleration(
+                if not acceleration(
                     kernels,
                     t + nodes[i] * h,
                     positions[i],

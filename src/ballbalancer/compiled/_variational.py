@@ -39,7 +39,7 @@ from ._jit import jit
 from ._kernels import linearization, mass_forcing
 from ._linalg import cholesky_factor, cholesky_substitute
 
-__all__ = ["mass_gain", "variational_flow"]
+__all__ = ["acceleration", "mass_gain", "variational_flow"]
 
 _OMEGA = PARAMETERS["operation.speed"].index  # where ω is in the parameter vector
 
@@ -71,25 +71,42 @@ def mass_gain(factor, jq, ju, gain):
 
 
 @jit(internal=True)
+def acceleration(kernels, t, q, u, local, phase, omega, work, acc, gain, with_gain):
+    """q̈ at (t, q, u) into ``acc`` and, ``with_gain``, G = ∂q̈/∂(q, u) = M⁻¹ [Jq, Ju] into
+    ``gain`` (s × 2s); False if M(q) is not positive definite.  ``phase`` = (slot, φ₀):
+    the spin angle φ₀ + ω t goes to ``local[slot]`` (slot −1: none); ``work`` = (mass,
+    forcing, factor, jq, ju) scratch."""
+    phase_slot, phase0 = phase
+    mass, forcing, factor, jq, ju = work
+    if phase_slot >= 0:
+        local[phase_slot] = phase0 + omega * t
+    mass_forcing(kernels, q, u, local, 0.0, mass, forcing)
+    if not cholesky_factor(mass, factor):
+        return False
+    cholesky_substitute(factor, forcing, acc)
+    if with_gain:
+        linearization(kernels, q, u, acc, local, 0.0, jq, ju)
+        mass_gain(factor, jq, ju, gain)
+    return True
+
+
+@jit(internal=True)
 def _augmented_rhs(kernels, t, z, local, phase_slot, phase0, omega, dz, work):
     """dz/dt of z = (q, u, Φ); False if M(q) is not positive definite."""
     q, u, acc, mass, forcing, factor, jq, ju, gain = work
     size = q.shape[0]
     width = 2 * size
-    if phase_slot >= 0:
-        local[phase_slot] = phase0 + omega * t
     for i in range(size):
         q[i] = z[i]
         u[i] = z[size + i]
-    mass_forcing(kernels, q, u, local, 0.0, mass, forcing)
-    if not cholesky_factor(mass, factor):
+    scratch = (mass, forcing, factor, jq, ju)
+    if not acceleration(
+        kernels, t, q, u, local, (phase_slot, phase0), omega, scratch, acc, gain, True
+    ):
         return False
-    cholesky_substitute(factor, forcing, acc)
-    linearization(kernels, q, u, acc, local, 0.0, jq, ju)
     for i in range(size):
         dz[i] = u[i]
         dz[size + i] = acc[i]
-    mass_gain(factor, jq, ju, gain)
     rates = width + size * width  # Φ's rows: Φ_q (s rows), then Φ_u (s rows)
     for i in range(width, rates):  # dΦ_q = Φ_u
         dz[i] = z[size * width + i]

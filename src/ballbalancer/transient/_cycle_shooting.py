@@ -92,7 +92,9 @@ class _Shooting:
         with Broyden's updates, :func:`~._orbit.chord_newton`).  A cycle is accepted only
         on the residual of an iterate whose Φ it keeps."""
         phase = self._phase(anchor)
-        jac = None if blocks is None else self._matrix(blocks, self._phase(x, phase), row)
+        jac = None
+        if blocks is not None and not self.flow.cheap_monodromy:  # else Newton forms its own
+            jac = self._matrix(blocks, self._phase(x, phase), row)
         known = None if blocks is None else blocks[:, self.width + 1]
 
         flow = self.flow
