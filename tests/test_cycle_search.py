@@ -7,11 +7,15 @@ The reference rotor at 99.8 rad/s, just below its supercritical Hopf point (99.8
 every lattice run ends on an orbit where both balls circulate (period 3.18 s), which the
 transients of 96.8 rad/s also reach, continued to 99.8 rad/s; the small stable oscillation
 of the balls born at the Hopf point (period 6.79 s, no drift) is reached by none of the
-lattice runs, only along its branch.
+lattice runs, only along its branch; and a slower unstable circulation (8.14 s, one turn
+back a period) is found only from 102.8 rad/s, where runs end on it, continued down.
 
-At 102 rad/s the circulating orbit is unstable (it lost its stability at a pitchfork of
-cycles at 101.07 rad/s, where the two balls stop moving alike): no run ends on it, and only
-the cycle that the runs at 98.94 rad/s end on, continued to 102 rad/s, finds it.
+At 102 rad/s the fast circulating orbit is unstable (it lost its stability at a pitchfork
+of cycles at 101.07 rad/s, where the two balls stop moving alike): no run ends on it, and
+only the cycle that the runs at 98.94 rad/s end on, continued to 102 rad/s, finds it.  Four
+of the six lattice runs end on the stable slow circulation (8.32 s), which crosses the
+Poincaré section twice a period (its halves are mirror images, the balls exchanged): its
+returns repeat every second one, and collocation gives its period to 1e-10.
 """
 
 from __future__ import annotations
@@ -40,24 +44,29 @@ def near_hopf():
     return case, cycles_at(case, starts=4)
 
 
-def test_three_ways_find_both_cycles(near_hopf) -> None:
-    """Two cycles: the circulating one (by the transients and from the lower nearby speed)
-    and the Hopf oscillation (by its branch only); each has one multiplier 1 to 1e-8 and is
-    stable; the ball drift rates tell circulating from oscillating balls."""
+def test_three_ways_find_all_three_cycles(near_hopf) -> None:
+    """Three cycles: the circulating one (by the transients and from the lower nearby
+    speed), the Hopf oscillation (by its branch only), both stable, and the slow unstable
+    circulation (from the upper nearby speed only); each has one multiplier 1 to 1e-8; the
+    ball drift rates tell circulating (whole turns a period) from oscillating balls."""
     _, found = near_hopf
     assert found.status.name == "successful", found.message
-    assert len(found.cycles) == 2
-    circulating, oscillating = sorted(found.cycles, key=lambda c: c.period)
+    assert len(found.cycles) == 3 and found.runs == (6, 0, 0)
+    circulating, oscillating, slow = sorted(found.cycles, key=lambda c: c.period)
     how = dict(zip((c.period for c in found.cycles), found.found_by, strict=True))
     assert set(how[circulating.period]) == {"transients", "nearby 96.806 rad/s"}
     assert how[oscillating.period] == ("hopf 99.895179 rad/s",)
+    assert how[slow.period] == ("nearby 102.794 rad/s",)
     for cycle in found.cycles:
         assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
-        assert cycle.stability == "stable"
-    assert np.all(np.asarray(circulating.ball_drift_rates) < -1.0)
+    assert [c.stability for c in (circulating, oscillating, slow)] == ["stable"] * 2 + ["unstable"]
+    assert abs(slow.multipliers[0]) == pytest.approx(3.9476, rel=1e-3)
+    np.testing.assert_allclose(circulating.ball_drift_rates, -2 * np.pi / circulating.period)
+    np.testing.assert_allclose(slow.ball_drift_rates, -2 * np.pi / slow.period)
     np.testing.assert_allclose(oscillating.ball_drift_rates, 0.0, atol=1e-12)
     assert circulating.period == pytest.approx(3.18396326, rel=1e-8)
     assert oscillating.period == pytest.approx(6.78727463, rel=1e-8)
+    assert slow.period == pytest.approx(8.13637847, rel=1e-8)
 
 
 def test_the_hopf_cycle_agrees_with_collocation_and_a_long_transient(near_hopf) -> None:
@@ -66,7 +75,8 @@ def test_the_hopf_cycle_agrees_with_collocation_and_a_long_transient(near_hopf) 
     (1e-3 rad on a ball) ends on it: the run's Poincaré return, refined, has its period to
     1e-8 — it is stable, as its multipliers say."""
     case, found = near_hopf
-    cycle = max(found.cycles, key=lambda c: c.period)
+    pairs = zip(found.cycles, found.found_by, strict=True)
+    (cycle,) = (c for c, how in pairs if how[0].startswith("hopf"))
     collocated = continue_cycle(
         case,
         "operation.speed",
@@ -93,14 +103,37 @@ def past_the_pitchfork():
 
 
 def test_an_unstable_cycle_is_found_from_a_nearby_speed(past_the_pitchfork) -> None:
-    """The one cycle at 102 rad/s is unstable (a multiplier 1.91 > 1), found only by
-    continuing the cycle of 98.94 rad/s; one multiplier is 1 to 1e-8."""
+    """Of the two cycles at 102 rad/s the fast one is unstable (a multiplier 1.91 > 1),
+    found only by continuing the cycle of 98.94 rad/s; four runs end on the slow one,
+    stable; each has one multiplier 1 to 1e-8."""
     _, found = past_the_pitchfork
-    (cycle,) = found.cycles
-    assert found.found_by == (("nearby 98.94 rad/s",),)
-    assert cycle.stability == "unstable"
-    assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
-    assert abs(cycle.multipliers[0]) == pytest.approx(1.9106, rel=1e-3)
+    fast, slow = found.cycles
+    assert found.found_by == (("nearby 98.94 rad/s",), ("transients",))
+    assert found.runs == (0, 4) and found.other_ends == {"equilibrium": 2}
+    assert fast.stability == "unstable" and slow.stability == "stable"
+    for cycle in found.cycles:
+        assert np.abs(cycle.multipliers - 1.0).min() < 1e-8
+    assert abs(fast.multipliers[0]) == pytest.approx(1.9106, rel=1e-3)
+    assert fast.period == pytest.approx(2.97068384, rel=1e-8)
+    assert slow.period == pytest.approx(8.32322297, rel=1e-8)
+
+
+def test_the_runs_end_on_an_orbit_crossing_the_section_twice(past_the_pitchfork) -> None:
+    """The slow circulation at 102 rad/s crosses x_c = its mean upwards twice a period,
+    so its returns repeat every second one; collocation from its state gives its period
+    to 1e-10 (an independent method)."""
+    from ballbalancer.transient import section_returns
+
+    case, found = past_the_pitchfork
+    slow = found.cycles[1]
+    lap = simulate(case, 3 * slow.period, initial=np.array(slow.state), samples=30001,
+                   profile=SpeedProfile.constant(102.0), outcome=False)  # fmt: skip
+    returns = section_returns(np.asarray(lap.times), np.asarray(lap.states))
+    assert len(returns) == 6
+    assert "every 2" in simulate(case, 200.0, initial=np.array(slow.state)).outcome.message
+    collocated = continue_cycle(case, "operation.speed", np.array(slow.state), slow.period,
+                                to=103.0, points=1, method="collocation")  # fmt: skip
+    assert collocated.periods[0] == pytest.approx(slow.period, rel=1e-10)
 
 
 def test_a_run_started_near_the_unstable_cycle_leaves_it(past_the_pitchfork) -> None:
@@ -110,7 +143,7 @@ def test_a_run_started_near_the_unstable_cycle_leaves_it(past_the_pitchfork) -> 
     from ballbalancer.transient import OrbitFlow
 
     case, found = past_the_pitchfork
-    (cycle,) = found.cycles
+    cycle = found.cycles[0]
     flow = OrbitFlow(case)
     start = np.array(cycle.state)
     push = np.zeros(len(start))

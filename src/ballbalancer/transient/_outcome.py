@@ -6,8 +6,11 @@ equations; with touching balls, on the chains' reduced equations) and that equil
 stability is the verdict.  Settling near an unstable equilibrium, whose departure is too
 slow to see in the run, is reported as such, never as settled without saying so.  A run
 that is not at rest at its end is ``periodic`` when its returns to a Poincaré section
-(x_c = its mean, crossed upwards, over the run's last half) repeat — the last three agree to
-1e-4 of the state's scales, balls modulo whole turns — else ``not_settled``.
+(x_c = its mean, crossed upwards, over the run's last half) repeat — on a probe of five
+returns the last agrees with the three before to 1e-3 of the state's scales, balls modulo
+whole turns; or, for an orbit that crosses the section several times a period, on a probe
+of 26 returns the last m repeat the m before for some m ≤ 8 (:func:`~._stroboscopic.subharmonic_order`'s
+test) — else ``not_settled``.
 :func:`refine_outcome` refines a periodic outcome by shooting, with Floquet multipliers
 (:mod:`._orbit`; for a motor-driven run by Newton on differences of the driven flow,
 :mod:`._driven`; with contact or friction by perturbed runs, :mod:`._perturbed`), and gives
@@ -39,7 +42,8 @@ from ._driven import (
     driven_state,
 )
 from ._lyapunov import largest_lyapunov
-from ._orbit import OrbitMeasures, PeriodicOrbit, measure_orbit, section_returns, shoot_orbit
+from ._orbit import PeriodicOrbit, section_returns, shoot_orbit
+from ._orbit_measures import OrbitMeasures, measure_orbit
 from ._perturbed import perturbed_stability
 from ._profile import SpeedProfile
 from ._setup import state_scales
@@ -169,30 +173,47 @@ def _periodic(run: Trajectory) -> Outcome | None:
         return None
     size = case.layout.size
     scale = _z_scales(run, speed)
-    times = np.array([t for t, _ in returns[-4:]])
-    states = [y for _, y in returns[-4:]]
-    periods = np.diff(times)
+    period, every = _return_period(returns[-4:], scale, size), 1
+    if period is None:  # an orbit crossing the section several times a period
+        laps = 3 * MAX_ORDER + 2
+        probe, returns = _probe_returns(run, laps * estimate, 400 * laps)
+        every = subharmonic_order(np.array([y for _, y in returns]), scale, size) or 1
+        if not probe.status.success or every == 1:
+            return None
+        t = [time for time, _ in returns]
+        spans = np.array([t[-1] - t[-1 - every], t[-1 - every] - t[-1 - 2 * every]])
+        if np.ptp(spans) > 1e-3 * spans.mean():
+            return None
+        period = float(spans.mean())
+    message = f"on a periodic orbit of period {period:.6g} s (Poincaré returns repeat"
+    message += ")" if every == 1 else f" every {every}: {every} crossings a period)"
+    if run.driven:
+        low, high = float(probe.omega.min()), float(probe.omega.max())
+        message += f"; the motor's speed swings between {low:.6g} and {high:.6g} rad/s"
+    return Outcome("periodic", message, state=returns[-1][1], period=period)
+
+
+def _return_period(
+    returns: list[tuple[float, np.ndarray]], scale: np.ndarray, size: int
+) -> float | None:
+    """The period of returns that repeat one by one (each within 1e-3 of the scales of the
+    last, balls modulo whole turns, their intervals to 1e-3), or None."""
+    states = [y for _, y in returns]
     for earlier in states[:-1]:
         gap = states[-1] - earlier
         gap[5:size] -= 2 * math.pi * np.round(gap[5:size] / (2 * math.pi))
         if np.abs(gap / scale).max() > 1e-3:
             return None
-    if np.ptp(periods) > 1e-3 * periods.mean():
-        return None
-    period = float(periods.mean())
-    message = f"on a periodic orbit of period {period:.6g} s (Poincaré returns repeat)"
-    if run.driven:
-        low, high = float(probe.omega.min()), float(probe.omega.max())
-        message += f"; the motor's speed swings between {low:.6g} and {high:.6g} rad/s"
-    return Outcome("periodic", message, state=states[-1], period=period)
+    periods = np.diff([t for t, _ in returns])
+    return None if np.ptp(periods) > 1e-3 * periods.mean() else float(periods.mean())
 
 
 def _probe_returns(
-    run: Trajectory, duration: float
+    run: Trajectory, duration: float, samples: int = 2001
 ) -> tuple[Trajectory, list[tuple[float, np.ndarray]]]:
-    """A probe run of ``duration`` s from where ``run`` ended (:func:`_onward`), and its
-    returns to the section x_c = mean, in z."""
-    probe = _onward(run, run.options)(_z_start(run), duration, 2001)
+    """A probe run of ``duration`` s from where ``run`` ended (:func:`_onward`), sampled
+    ``samples`` times, and its returns to the section x_c = mean, in z."""
+    probe = _onward(run, run.options)(_z_start(run), duration, samples)
     return probe, section_returns(probe.times, _z_states(run, probe))
 
 
