@@ -6,10 +6,16 @@ Case: the reference rotor's cycles born at its Hopf point (99.895 rad/s).  Ours,
   steps over the period with its exact Jacobian, the monodromy matrix, at every iterate;
   the orbit then checked by the DOP853 flow at rtol 1e-10), from the baseline's perturbed
   start;
-- a branch: pseudo-arclength shooting (``continue_cycle``'s), from the last two cycles of
-  the collocation branch towards 80 rad/s, for 40 and for 200 cycles: the family ends in a
-  homoclinic orbit at 99.7102 rad/s, where the period grows without bound, so its later
-  cycles are long (up to ~16 s) and need finer meshes;
+- branches: pseudo-arclength shooting (``continue_cycle``'s), every cycle with its
+  multipliers, checked by the DOP853 flow and its trivial multiplier 1 to 1e-8:
+  - the same family in the speed, from the last two cycles of the collocation branch
+    towards 80 rad/s, for 40 cycles and then for as many as it has (200 asked): it ends
+    at a homoclinic orbit at 99.7102 rad/s, where the period grows without bound and
+    single shooting loses the trivial multiplier, after ~50 cycles;
+  - the 200-point branch: the circulating orbit of 99.8 rad/s (T = 3.18 s, what every
+    lattice run ends on; from a 400 s run, refined) continued in the balls' damping c_b
+    from 0.01 towards 0 at the function's default step: periods 3.2 s → 0.4 s, through a
+    period doubling at c_b ≈ 1.07e-4;
 - collocation: :func:`ballbalancer.transient.hopf_cycle_branch` per cycle of a 6-cycle branch.
 Baseline: sympy
 ``lambdify`` of the same model, ``numpy.linalg.solve`` for q̈, SciPy ``solve_ivp``
@@ -33,7 +39,12 @@ import sympy as sp
 from ballbalancer import reference_case
 from ballbalancer.analysis import continuation, scales_of
 from ballbalancer.model import derive
-from ballbalancer.transient import hopf_cycle_branch
+from ballbalancer.transient import (
+    ball_lattice_states,
+    hopf_cycle_branch,
+    refine_outcome,
+    simulate,
+)
 
 
 def baseline_flow(params: np.ndarray):
@@ -112,18 +123,28 @@ def main() -> None:
             step=1e-2,
             before=before,
         )
-        shots[points] = (time.perf_counter() - start, shot)
+        shots[f"speed, {points} asked"] = (time.perf_counter() - start, shot)
+    near = case.with_overrides({"operation.speed": 99.8})
+    circulating = refine_outcome(simulate(near, 400.0, initial=ball_lattice_states(near, 4)[0]))
+    assert circulating is not None and circulating.state is not None
+    start = time.perf_counter()
+    shot = shooting_branch(
+        near, "balancer.ball_damping", circulating.state, circulating.period, to=0.0, points=200
+    )
+    shots["ball damping, 200"] = (time.perf_counter() - start, shot)
     start = time.perf_counter()
     period, multipliers, nfev = baseline_orbit(at, guess, float(branch.periods[k]))
     t_base = time.perf_counter() - start
     print(f"ours, one orbit:    {t_orbit:.3f} s (shooting with its multipliers, warm, best of 5)")
-    for points, (spent, shot) in shots.items():
+    for name, (spent, shot) in shots.items():
+        worst = max(np.abs(m - 1.0).min() for m in shot.multipliers)
         print(
-            f"ours, branch of {points:3d}: {spent:.2f} s for {len(shot)} cycles "
-            f"({1e3 * spent / len(shot):.0f} ms a cycle, {shot.status.name}; periods "
-            f"{shot.periods[0]:.2f} … {shot.periods[-1]:.2f} s, speed down to "
-            f"{shot.values[-1]:.6f} rad/s)"
+            f"ours, branch in {name}: {spent:.2f} s for {len(shot)} cycles "
+            f"({1e3 * spent / len(shot):.0f} ms a cycle, {t_base / (spent / len(shot)):.0f}"
+            f"x the baseline's one orbit; {shot.status.name}; periods {shot.periods.min():.3f}"
+            f" … {shot.periods.max():.3f} s; trivial multipliers 1 to {worst:.1e})"
         )
+        print(f"    {shot.message}")
     print(f"ours, collocation:  {per_collocated:.3f} s per cycle")
     print(f"baseline:           {t_base:.3f} s for one orbit ({nfev} flows, then the monodromy)")
     print(f"ratio (one orbit):  {t_base / t_orbit:.1f}x")
@@ -140,7 +161,7 @@ def main() -> None:
         f"second |multiplier|: ours {np.sort(np.abs(orbit.multipliers))[-2]:.8f}, "
         f"baseline {second:.8f}"
     )
-    spent, shot = shots[200]
+    spent, shot = shots["ball damping, 200"]
     print(
         f"goals: one orbit <= 0.05 s ({'met' if t_orbit <= 0.05 else 'NOT met'}); "
         f"200-point branch <= 5 s ({'met' if spent <= 5 and len(shot) == 200 else 'NOT met'}: "

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import numpy as np
 import typer
@@ -29,6 +30,11 @@ from ._common import (
 from ._estimate import announce, check_fits
 from ._values import parse_parameter_value
 
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from ..transient import CycleBranch
+
 __all__ = ["cycles"]
 
 
@@ -44,11 +50,13 @@ def cycles(
         float, typer.Option("--limit", help="Longest run, s, before it counts as not settled.")
     ] = 400.0,
     ways: Annotated[
-        str,
+        str | None,
         typer.Option(
-            "--ways", help="How to look, comma-separated: transients, hopf, nearby (all three)."
+            "--ways",
+            help="How to look, comma-separated: transients, hopf, nearby (default all three; "
+            "with --param: hopf, and transients to continue the cycles the runs end on).",
         ),
-    ] = ",".join(WAYS),
+    ] = None,
     window: Annotated[
         float,
         typer.Option("--window", help="Hopf points searched in speed × (1 ± this)."),
@@ -89,7 +97,9 @@ def cycles(
     born at the Hopf points near the speed (continued to it), and the cycles of transients
     at nearby speeds (continued to it).  With --param/--from/--to: the cycle branches born
     at every Hopf point of that range (stable and unstable cycles, folds, period doubling,
-    torus points)."""
+    torus points), with --ways hopf,transients also the cycles that the runs end on at the
+    case's own value continued across the range, and the period-2 orbits born at every
+    period doubling."""
     from ..transient import cycles_at
 
     loaded = load_case_or_exit(case, overrides)
@@ -103,15 +113,22 @@ def cycles(
     if ranged:
         if param is None or start is None or stop is None:
             fail("--param, --from and --to go together (the range whose Hopf points to follow)")
-        _hopf_branches(loaded, param, start, stop, points, as_json, plot, shown)
+        chosen = _ways(ways or "hopf")
+        if "nearby" in chosen:
+            fail(f"--ways {ways!r}: with --param, some of hopf, transients")
+        if not 1 <= starts <= 10_000:
+            fail(f"--starts {starts}: must be a whole number from 1 to 10000")
+        lattice = starts if "transients" in chosen else 0
+        if lattice:
+            _check_limit(limit)
+            _check_cost(loaded, lattice, limit, allow_long)
+        looks = ("hopf" in chosen, lattice, limit)
+        _hopf_branches(loaded, param, (start, stop), points, looks, as_json, plot, shown)
         return
     if not 1 <= starts <= 10_000:
         fail(f"--starts {starts}: must be a whole number from 1 to 10000")
-    from ..transient import MAX_T_END
-
-    if not (math.isfinite(limit) and 0 < limit <= MAX_T_END):
-        fail(f"--limit {limit!r}: must be a time > 0 and <= {MAX_T_END:g} s")
-    chosen = _ways(ways)
+    _check_limit(limit)
+    chosen = _ways(ways or ",".join(WAYS))
     shares = _shares(nearby) if "nearby" in chosen else ()
     if not (0 < window < 1):
         fail(f"--window {window!r}: must be a share between 0 and 1")
@@ -173,6 +190,13 @@ def cycles(
     console.print(f"status: {found.status.name} — {found.message}", highlight=False)
 
 
+def _check_limit(limit: float) -> None:
+    from ..transient import MAX_T_END
+
+    if not (math.isfinite(limit) and 0 < limit <= MAX_T_END):
+        fail(f"--limit {limit!r}: must be a time > 0 and <= {MAX_T_END:g} s")
+
+
 def _check_cost(loaded: Case, runs: int, limit: float, allow_long: bool) -> None:
     """The transients' cost at most: ``runs`` runs of ``limit`` s each, from a probe of one
     (:func:`~ballbalancer.transient.estimate_run`); announce it, or refuse it
@@ -215,42 +239,61 @@ def _shares(text: str) -> tuple[float, ...]:
 def _hopf_branches(
     loaded: Case,
     param: str,
-    start: str,
-    stop: str,
+    span: tuple[str, str],
     points: int,
+    looks: tuple[bool, int, float],
     as_json: bool,
     plot: Path | None,
     shown: str,
 ) -> None:
-    """``cycles --param``: the equilibria's continuation over the range, then the cycle
-    branch of each Hopf point (:func:`~ballbalancer.transient.hopf_cycle_branch`); a speed
-    parameter is shown in ``shown`` units."""
-    from ..analysis import continuation
-    from ..transient import hopf_cycle_branch
+    """``cycles --param``: the equilibria's continuation over the range, the cycle branch of
+    each Hopf point (if ``looks[0]``), those of the cycles that runs from ``looks[1]``
+    lattice starts (each up to ``looks[2]`` s; none for 0) end on, and the period-2 orbits
+    of each period doubling on them (:func:`~ballbalancer.transient.cycle_families`); a
+    speed parameter is shown in ``shown`` units."""
+    from ..transient import cycle_families
 
     try:
-        low = parse_parameter_value(param, start, "--from")
-        high = parse_parameter_value(param, stop, "--to")
+        low = parse_parameter_value(param, span[0], "--from")
+        high = parse_parameter_value(param, span[1], "--to")
         with first_use(loaded, "continue"):
-            found = continuation(loaded, param, low, high)
-        hopfs = [b for b in found.bifurcations if b.type == "hopf"]
-        branches = [hopf_cycle_branch(loaded, param, h, points=points, growth=1.5) for h in hopfs]
+            with_hopf, starts, limit = looks
+            families = cycle_families(
+                loaded,
+                param,
+                low,
+                high,
+                points=points,
+                starts=starts,
+                limit=limit,
+                hopf=with_hopf,
+            )
     except (CaseError, ValueError) as exc:
         fail(str(exc))
+    branches, own = families.hopf_branches, families.cycle_branches
+    doubled = [d.branch for d in families.doublings]
     if plot is not None:
         from ..plot import plot_cycle_branches
 
-        plot_cycle_branches(found, branches).savefig(plot)
-    ok = all(b.status.success for b in branches)
+        plot_cycle_branches(families.continuation, [*branches, *own, *doubled]).savefig(plot)
+    ok = families.status.success
     speedy = parameter(param).dimension == "angular_speed"
 
     def value(v: float, digits: int) -> str:
         return show_speed(v, shown, digits) if speedy else f"{v:.{digits}g}"
 
-    message = f"{len(hopfs)} Hopf points in {param} = {value(low, 6)} … {value(high, 6)}"
+    message = f"{len(branches)} Hopf points in {param} = {value(low, 6)} … {value(high, 6)}"
+    if not looks[0]:
+        message = f"{param} = {value(low, 6)} … {value(high, 6)} (Hopf points not looked for)"
+    if families.found is not None:
+        message += f"; {len(own)} cycles of {families.found.starts} runs continued across it"
+    if families.doublings:
+        message += f"; {len(families.doublings)} period doublings switched to period 2"
     if as_json:
         data = {
             "hopf_branches": [b.to_dict() for b in branches],
+            "cycle_branches": [b.to_dict() for b in own],
+            "doubled_branches": [d.to_dict() for d in families.doublings],
             "status": "successful" if ok else "partial",
             "message": message,
             "display_units": shown if speedy else None,
@@ -261,28 +304,51 @@ def _hopf_branches(
     for branch in branches:
         hopf = branch.hopf
         assert hopf is not None
-        table = Table(
-            title=f"Cycles from the Hopf point at {param} = {value(hopf.parameter, 8)} "
+        title = (
+            f"Cycles from the Hopf point at {param} = {value(hopf.parameter, 8)} "
             f"({hopf.criticality}, ω_H = {hopf.frequency:.6g} rad/s)"
         )
-        column = f"{param} [{shown}]" if speedy else param
-        factor = SPEED_UNITS[shown] if speedy else 1.0
-        for name in (column, "period [s]", "max whirl [µm]", "stability", "largest |μ|"):
-            table.add_column(escape(name))
-        for k in range(len(branch)):
-            multipliers = branch.multipliers[k]
-            others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
-            table.add_row(
-                f"{branch.values[k] * factor:.10g}",
-                f"{branch.periods[k]:.8g}",
-                f"{branch.max_whirl[k] * 1e6:.4g}",
-                branch.stability[k],
-                f"{np.abs(others).max(initial=0.0):.6g}",
-            )
-        console.print(table)
-        for fold in branch.folds:
-            console.print(f"        fold of cycles at {param} = {value(fold, 8)}")
-        for where, kind in branch.crossings:
-            console.print(f"{kind:>20} at {param} = {value(where, 8)}")
-        console.print(f"  {branch.message}", highlight=False)
+        _print_branch(console, branch, title, param, shown, speedy, value)
+    for branch in own:
+        title = f"Cycles the runs end on at the case's {param}, continued across the range"
+        _print_branch(console, branch, title, param, shown, speedy, value)
+    for doubling in families.doublings:
+        title = (
+            f"Period-2 orbits from the period doubling at {param} = "
+            f"{value(doubling.value, 8)} ({doubling.criticality}, T = {doubling.period:.8g} s)"
+        )
+        _print_branch(console, doubling.branch, title, param, shown, speedy, value)
     console.print(f"status: {'successful' if ok else 'partial'} — {message}", highlight=False)
+
+
+def _print_branch(
+    console: Console,
+    branch: CycleBranch,
+    title: str,
+    param: str,
+    shown: str,
+    speedy: bool,
+    value: Callable[[float, int], str],
+) -> None:
+    """One branch's table of cycles, then its folds, crossings and message."""
+    table = Table(title=title)
+    column = f"{param} [{shown}]" if speedy else param
+    factor = SPEED_UNITS[shown] if speedy else 1.0
+    for name in (column, "period [s]", "max whirl [µm]", "stability", "largest |μ|"):
+        table.add_column(escape(name))
+    for k in range(len(branch)):
+        multipliers = branch.multipliers[k]
+        others = np.delete(multipliers, np.argmin(np.abs(multipliers - 1.0)))
+        table.add_row(
+            f"{branch.values[k] * factor:.10g}",
+            f"{branch.periods[k]:.8g}",
+            f"{branch.max_whirl[k] * 1e6:.4g}",
+            branch.stability[k],
+            f"{np.abs(others).max(initial=0.0):.6g}",
+        )
+    console.print(table)
+    for fold in branch.folds:
+        console.print(f"        fold of cycles at {param} = {value(fold, 8)}")
+    for where, kind in branch.crossings:
+        console.print(f"{kind:>20} at {param} = {value(where, 8)}")
+    console.print(f"  {branch.message}", highlight=False)

@@ -19,6 +19,12 @@ from ._compliant import tsuji_damping as tsuji_damping
 from ._cycle_branch import CycleBranch as CycleBranch
 from ._cycle_branch import hopf_cycle_branch as hopf_cycle_branch
 from ._cycle_continuation import continue_cycle as continue_cycle
+from ._cycle_doubling import PeriodDoubling as PeriodDoubling
+from ._cycle_doubling import doubled_branch as doubled_branch
+from ._cycle_family import CycleFamilies as CycleFamilies
+from ._cycle_family import cycle_families as cycle_families
+from ._cycle_family import cycle_family as cycle_family
+from ._cycle_family import hopf_family as hopf_family
 from ._cycle_search import cycles_at as cycles_at
 from ._cycles import CycleSet as CycleSet
 from ._cycles import ball_lattice_states as ball_lattice_states
@@ -29,11 +35,11 @@ from ._estimate import estimate_run as estimate_run
 from ._extend import check_until_settled as check_until_settled
 from ._extend import simulate_until_settled as simulate_until_settled
 from ._orbit import OrbitFlow as OrbitFlow
-from ._orbit import OrbitMeasures as OrbitMeasures
 from ._orbit import PeriodicOrbit as PeriodicOrbit
-from ._orbit import measure_orbit as measure_orbit
 from ._orbit import section_returns as section_returns
 from ._orbit import shoot_orbit as shoot_orbit
+from ._orbit_measures import OrbitMeasures as OrbitMeasures
+from ._orbit_measures import measure_orbit as measure_orbit
 from ._outcome import Outcome as Outcome
 from ._outcome import refine_outcome as refine_outcome
 from ._outcome import run_outcome as run_outcome

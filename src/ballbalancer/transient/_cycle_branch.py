@@ -39,7 +39,14 @@ from ..case import Case
 from ..compiled import CompiledModel, compile_model
 from ._orbit import OrbitFlow, floquet_label
 
-__all__ = ["CycleBranch", "CycleProblem", "CycleRow", "assemble_branch", "hopf_cycle_branch"]
+__all__ = [
+    "CycleBranch",
+    "CycleProblem",
+    "CycleRow",
+    "assemble_branch",
+    "hopf_cycle_branch",
+    "parameter_scale",
+]
 
 #: solve_bvp's residual tolerance and node limit for each cycle.
 _TOLERANCE = 1e-9
@@ -56,6 +63,14 @@ class CycleRow(NamedTuple):
     max_whirl: float
     state: np.ndarray
     multipliers: np.ndarray
+
+
+def parameter_scale(value: float) -> float:
+    """μ̂, the scale of a continued parameter in the branches' scaled unknowns μ/μ̂: its
+    starting value's size |μ₀| (1 at μ₀ = 0), so that an arclength step Δs moves μ by
+    about Δs |μ₀| whatever its units (with μ̂ = 1 a ball damping of 0.01 N m s/rad moved by
+    its own size in one step of 1e-2, and the first step left its family)."""
+    return abs(value) if value != 0 else 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +103,21 @@ class CycleBranch(ReadOnlyArrays):
 
     def __len__(self) -> int:
         return len(self.values)
+
+    def rows(self) -> list[CycleRow]:
+        """The branch's cycles, one :class:`CycleRow` each (to join branches with
+        :func:`assemble_branch`)."""
+        return [
+            CycleRow(
+                float(self.values[k]),
+                float(self.amplitudes[k]),
+                float(self.periods[k]),
+                float(self.max_whirl[k]),
+                np.array(self.states[k]),
+                np.array(self.multipliers[k]),
+            )
+            for k in range(len(self))
+        ]
 
     def _repr_html_(self) -> str:
         """The cycles of the branch as a table (Jupyter)."""
@@ -234,23 +264,33 @@ class CycleProblem:
 
 def _crossing(before: np.ndarray, after: np.ndarray, autonomous: bool = True) -> str | None:
     """How the multipliers outside the unit circle changed between two cycles: the kind of
-    the multiplier that crossed (its value nearest the circle), or None; an autonomous
-    orbit's trivial multiplier (the one nearest 1) is left out."""
+    the crossing, or None; an autonomous orbit's trivial multiplier (the one nearest 1) is
+    left out.  The crossing multiplier is, on the side with more outside, the outside one
+    nearest the circle and, on the other, the inside one nearest it: a complex pair on
+    both sides is a Neimark–Sacker crossing; where either is real, it crossed at ±1 (a
+    real multiplier through −1 that then meets another inside, within one step, still
+    makes a complex pair on the inside: a period doubling)."""
 
     def nontrivial(m: np.ndarray) -> np.ndarray:
         return np.delete(m, np.argmin(np.abs(m - 1.0))) if autonomous else m
 
-    def outside(m: np.ndarray) -> np.ndarray:
+    def nearest(m: np.ndarray, out: bool) -> complex:
         others = nontrivial(m)
-        return others[np.abs(others) > 1.0]
+        side = others[(np.abs(others) > 1.0) == out]
+        return complex(side[np.argmin(np.abs(np.abs(side) - 1.0))])
 
-    if len(outside(before)) == len(outside(after)):
+    def real(m: complex) -> bool:
+        return abs(m.imag) <= 1e-6 * max(abs(m), 1e-300)
+
+    count = [int(np.sum(np.abs(nontrivial(m)) > 1.0)) for m in (before, after)]
+    if count[0] == count[1]:
         return None
-    others = nontrivial(after)
-    nearest = others[np.argmin(np.abs(np.abs(others) - 1.0))]
-    if abs(nearest.imag) > 1e-6 * max(abs(nearest), 1e-300):
+    wider, narrower = (before, after) if count[0] > count[1] else (after, before)
+    out, inside = nearest(wider, True), nearest(narrower, False)
+    if not real(out) and not real(inside):
         return "neimark-sacker"
-    return "period-doubling" if nearest.real < 0 else "fold"
+    crossed = out if real(out) else inside
+    return "period-doubling" if crossed.real < 0 else "fold"
 
 
 class _HopfStart:

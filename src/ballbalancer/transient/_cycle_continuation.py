@@ -28,7 +28,13 @@ import numpy as np
 
 from .._status import RESULTS
 from ..case import Case
-from ._cycle_branch import CycleBranch, CycleProblem, CycleRow, assemble_branch
+from ._cycle_branch import (
+    CycleBranch,
+    CycleProblem,
+    CycleRow,
+    assemble_branch,
+    parameter_scale,
+)
 from ._cycle_shooting import shooting_branch
 from ._profile import SpeedProfile
 from ._trajectory import IntegratorOptions
@@ -68,7 +74,7 @@ class _Arclength:
 
     def __init__(self, problem: CycleProblem, period0: float, mu0: float) -> None:
         self.problem = problem
-        self.weights = np.array([1.0 / period0, 1.0 / max(abs(mu0), 1.0)])
+        self.weights = np.array([1.0 / period0, 1.0 / parameter_scale(mu0)])
         self.anchor = np.zeros(0)
         self.field = np.zeros(0)
         self.point = np.zeros(0)

@@ -33,7 +33,8 @@ from ..case import Case
 from ._basins import BasinOptions
 from ._cycle_shooting import shooting_branch
 from ._cycles import CycleSet, ball_lattice_states, transient_cycles
-from ._orbit import measure_orbit, shoot_orbit
+from ._orbit import shoot_orbit
+from ._orbit_measures import measure_orbit
 from ._outcome import Outcome, periodic_outcome
 
 __all__ = ["cycles_at"]

@@ -1,10 +1,11 @@
 r"""A periodic orbit continued in a registry parameter by shooting: :func:`shooting_branch`.
 
-The unknowns are x = (y₀/s, T/T₀, μ/μ̂) (μ̂ = max(|μ₀|, 1)); the equations are the scaled
-shooting residual (φ_T(y₀; μ) − y₀ − 2π k)/s, the Poincaré phase condition
-⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the pseudo-arclength step
-⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller 1977; the shooting
-form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 493, §4).  The flow
+The unknowns are x = (y₀/s, T/T₀, μ/μ̂) (μ̂ = |μ₀|: :func:`~._cycle_branch.parameter_scale`);
+the equations are the scaled shooting residual (φ_T(y₀; μ) − y₀ − 2π k)/s, the Poincaré
+phase condition ⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the
+pseudo-arclength step ⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller
+1977; the shooting form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991)
+493, §4).  The flow
 is :class:`~._orbit.OrbitFlow`'s Radau map; Newton's matrix, formed at every iterate, is
 exact in y₀ (its monodromy matrix Φ), F(y(T)) in T, and ∂y(T)/∂μ from differences of the
 field at each step carried by the steps' exact Jacobians.  Each cycle is checked by the
@@ -30,34 +31,47 @@ from typing import Any
 import numpy as np
 
 from .._status import RESULTS
-from ..case import Case
-from ._cycle_branch import CycleBranch, CycleRow, assemble_branch
-from ._orbit import OrbitFlow, checked_solution, chord_newton, orbit_measures
+from ..case import PARAMETERS, Case
+from ._cycle_branch import CycleBranch, CycleRow, assemble_branch, parameter_scale
+from ._orbit import (
+    OrbitFlow,
+    checked_solution,
+    chord_newton,
+)
+from ._orbit_measures import orbit_measures
 
-__all__ = ["shooting_branch"]
+__all__ = ["Shooting", "shooting_branch"]
 
 _TOLERANCE = 1e-10  # the scaled shooting residual of every cycle
 _NEWTON = 8
 _HALVINGS = 4
+#: A branch whose arclength steps fall below this share of the first ends (``partial``):
+#: it crawls, as single shooting does towards a homoclinic orbit.
+_SMALLEST_STEP = 1e-3
 _DIFFERENCE = 1e-6  # ∂φ/∂μ: central difference step, relative to μ̂
 
 
 @dataclass
 class _Cycle:
-    """A converged cycle: its unknowns ``x``, Φ(T), each ball's turns and the residual,
+    """A converged cycle: its unknowns ``x``, Φ(T) and its eigenvalues (largest modulus
+    first), each ball's turns and the residual,
     with the blocks of Newton's matrix there (Φ's, F(y(T))'s and ∂φ/∂μ's columns,
     scaled) for the next cycle's corrector."""
 
     x: np.ndarray
     phi: np.ndarray
+    multipliers: np.ndarray
     turns: np.ndarray
     residual: float
     blocks: np.ndarray
     max_whirl: float
 
 
-class _Shooting:
-    """The scaled unknowns, the flow and Newton's corrector."""
+class Shooting:
+    """A branch's shooting problem for cycles of about ``period`` in ``key``: the scaled
+    unknowns x = (y₀/s, T/T₀, μ/μ̂) (:meth:`pack`, :meth:`unpack`), the Radau flow and
+    Newton's corrector (:meth:`correct`: the module docstring's equations, the last row
+    any linear condition on x)."""
 
     def __init__(self, case: Case, key: str, period: float) -> None:
         self.flow = OrbitFlow(case, key, method="radau", period=period)
@@ -65,7 +79,7 @@ class _Shooting:
         self.forced = case.layout.periodic
         if self.forced and key != "operation.speed":
             raise ValueError(f"a time-periodic case is continued in operation.speed, not {key}")
-        self.mu_scale = max(abs(float(self.flow.params[self.flow.index])), 1.0)
+        self.mu_scale = parameter_scale(float(self.flow.params[self.flow.index]))
         self.period0 = float(period)
         self.width = 2 * self.flow.size
 
@@ -119,23 +133,32 @@ class _Shooting:
             known = blocks[:, self.width + 1]
             return self._matrix(blocks, self._phase(x, phase), row)
 
-        def solve(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, Any] | None:
-            newton = flow.cheap_monodromy
+        def solve(x: np.ndarray, share: float) -> tuple[np.ndarray, np.ndarray, Any] | None:
+            newton, tolerance = flow.cheap_monodromy, share * _TOLERANCE
             return chord_newton(
-                x, evaluate, matrix, np.linalg.solve, _TOLERANCE, _NEWTON, jac, newton
+                x, evaluate, matrix, np.linalg.solve, tolerance, _NEWTON, jac, newton
             )
 
-        checked = checked_solution(flow, solve, x, self.unpack)
+        checked = checked_solution(flow, solve, x, self.unpack, not self.forced)
         if checked is None:
             return None
         x, value, (end, phi, turns, change) = checked.found
         times, states = checked.times, checked.states
+        if checked.well_inside:
+            flow.coarsen()  # the next cycle's mesh: fewer steps where these pass well
         if flow.adapted:  # the next cycle's mesh, along this one
             flow.adapt(times, states)
         mu_column = known if change is None else self._mu_column(change)
         blocks = self._blocks(phi, end, *self.unpack(x), mu_column)
         whirl = orbit_measures(times, states, times[-1], turns).max_whirl
-        return _Cycle(x, phi, turns, float(np.abs(value[: self.width]).max()), blocks, whirl)
+        residual = float(np.abs(value[: self.width]).max())
+        return _Cycle(x, phi, checked.multipliers, turns, residual, blocks, whirl)
+
+    def solve_at(self, state: np.ndarray, period: float, mu: float) -> _Cycle | None:
+        """The cycle at the fixed parameter value ``mu``, by Newton from (``state``,
+        ``period``) (:meth:`correct`); None if it does not converge."""
+        x = self.pack(np.asarray(state, dtype=float), period, mu)
+        return self.correct(x, x, _fixed_mu(self.width), x[self.width + 1])
 
     @property
     def _step(self) -> float:
@@ -215,9 +238,7 @@ class _Shooting:
 
     def row(self, cycle: _Cycle) -> CycleRow:
         y, period, mu = self.unpack(cycle.x)
-        multipliers = np.linalg.eigvals(cycle.phi)
-        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-        return CycleRow(mu, 0.0, period, cycle.max_whirl, y, multipliers)
+        return CycleRow(mu, 0.0, period, cycle.max_whirl, y, cycle.multipliers)
 
 
 def shooting_branch(
@@ -232,6 +253,7 @@ def shooting_branch(
     land: bool = False,
     before: tuple[np.ndarray, float, float] | None = None,
     max_period: float = math.inf,
+    within: tuple[float, float] | None = None,
 ) -> CycleBranch:
     """The branch of periodic orbits through (``state``, ``period``) at the case's value of
     ``parameter``, continued by shooting for up to ``points`` cycles with arclength steps
@@ -240,9 +262,12 @@ def shooting_branch(
     the same branch, the secant from it instead (the branch keeps its own direction, and may
     pass folds on its way to ``to``).  With a finite ``max_period`` the branch ends where
     the period passes it, or where the branch is seen to tend to a homoclinic orbit short
-    of ``to`` (:func:`_homoclinic_limit`); there the period grows without bound.
-    The status is ``partial`` where a step failed at its smallest."""
-    shooting = _Shooting(case, parameter, period)
+    of ``to`` (:func:`_homoclinic_limit`); there the period grows without bound.  The
+    branch also ends where μ would leave the registry's range for ``parameter``, or
+    ``within`` = (low, high) if given (a branch that turns at a fold and runs to the
+    other end).  The status is ``partial`` where a step failed, or its steps fell below a
+    thousandth of ``step`` (the branch crawls, as towards a homoclinic orbit)."""
+    shooting = Shooting(case, parameter, period)
     w = shooting.width
     mu0 = float(shooting.flow.params[shooting.flow.index])
     start = shooting.pack(np.asarray(state, dtype=float), period, mu0)
@@ -259,15 +284,16 @@ def shooting_branch(
     status, message, size = RESULTS.successful, "", step
     while len(cycles) < points and first.x[w + 1] != target:
         last = history[-1]
-        trial, halvings = None, 0
-        while trial is None and halvings <= _HALVINGS:
-            trial = _advance(shooting, history, size, direction, cycles[-1].blocks)
-            if trial is None:
-                size *= 0.5
-                halvings += 1
+        at_mu = f"{parameter} = {last[w + 1] * shooting.mu_scale:.8g}"
+        if size < _SMALLEST_STEP * step:
+            status = RESULTS.partial
+            message = f"; the steps fell below {_SMALLEST_STEP:g} of the first at {at_mu}"
+            message += _ending(shooting, cycles)
+            break
+        trial, size = _stepped(shooting, history, size, direction, cycles[-1].blocks)
         if trial is None:
             status = RESULTS.partial
-            message = f"; a step failed at {parameter} = {last[w + 1] * shooting.mu_scale:.8g}"
+            message = f"; the steps failed at {at_mu}" + _ending(shooting, cycles)
             break
         if (trial.x[w + 1] - target) * (last[w + 1] - target) <= 0:  # passed ``to``
             if land:
@@ -275,27 +301,74 @@ def shooting_branch(
                 guess = last + share * (trial.x - last)
                 landed = shooting.correct(guess, last, _fixed_mu(w), target, trial.blocks)
                 trial = landed if landed is not None else trial
-            cycles.append(trial)
+            if _outside(shooting, trial, within) is None:
+                cycles.append(trial)
+            break
+        left = _outside(shooting, trial, within)
+        if left is not None:
+            message = f"; the branch leaves {left} after {at_mu}"
             break
         cycles.append(trial)
         history.append(trial.x)
         size = min(size * 1.3, 4 * step)
-        if trial.x[w] * shooting.period0 > max_period:
-            message = (
-                f"; the period passed {max_period:.4g} s at {parameter} = "
-                f"{trial.x[w + 1] * shooting.mu_scale:.8g} (towards a homoclinic orbit?)"
-            )
-            break
-        limit = _homoclinic_limit(shooting, cycles) if math.isfinite(max_period) else None
-        if limit is not None and _short_of(limit, trial.x[w + 1] * shooting.mu_scale, to):
-            message = (
-                f"; towards a homoclinic orbit at {parameter} ≈ {limit:.8g} (the period grows "
-                f"like −ln|μ − μ_h|): the branch does not reach {to:.8g}"
-            )
+        message = _period_end(shooting, cycles, max_period, to)
+        if message:
             break
     rows = [shooting.row(c) for c in cycles]
     summary = f"{len(rows)} cycles continued by shooting from {parameter} = {mu0:.8g}" + message
     return assemble_branch(case, parameter, None, rows, status, summary)
+
+
+def _stepped(
+    shooting: Shooting,
+    history: list[np.ndarray],
+    size: float,
+    direction: float,
+    blocks: np.ndarray,
+) -> tuple[_Cycle | None, float]:
+    """The next cycle from an arclength step of ``size``, halved up to :data:`_HALVINGS`
+    times where it fails (:func:`_advance`), and the size it took."""
+    for _ in range(_HALVINGS + 1):
+        trial = _advance(shooting, history, size, direction, blocks)
+        if trial is not None:
+            return trial, size
+        size *= 0.5
+    return None, size
+
+
+def _outside(shooting: Shooting, cycle: _Cycle, within: tuple[float, float] | None) -> str | None:
+    """The range a cycle's μ is outside of, said as the message does: the registry's for
+    the parameter, or ``within``; None inside both."""
+    key, mu = shooting.key, float(cycle.x[shooting.width + 1] * shooting.mu_scale)
+    entry = PARAMETERS[key]
+    if not entry.bounds.contains(mu):
+        return f"{key}'s range ({entry.bounds.describe(entry.unit)})"
+    if within is not None and not min(within) <= mu <= max(within):
+        return f"{key} = {min(within):.8g} … {max(within):.8g}"
+    return None
+
+
+def _period_end(shooting: Shooting, cycles: list[_Cycle], max_period: float, to: float) -> str:
+    """Why a branch with a finite ``max_period`` ends after its last cycle: the period
+    passed it, or the cycles tend to a homoclinic orbit well short of ``to``; "" if
+    neither."""
+    if not math.isfinite(max_period):
+        return ""
+    w, key = shooting.width, shooting.key
+    period = cycles[-1].x[w] * shooting.period0
+    mu = float(cycles[-1].x[w + 1] * shooting.mu_scale)
+    if period > max_period:
+        return (
+            f"; the period passed {max_period:.4g} s at {key} = {mu:.8g} "
+            f"(towards a homoclinic orbit?)"
+        )
+    limit = _homoclinic_limit(shooting, cycles)
+    if limit is not None and _short_of(limit, mu, to):
+        return (
+            f"; towards a homoclinic orbit at {key} ≈ {limit:.8g} (the period grows "
+            f"like −ln|μ − μ_h|): the branch does not reach {to:.8g}"
+        )
+    return ""
 
 
 #: The homoclinic extrapolation: cycles it needs, and how far its two estimates (of the
@@ -304,12 +377,15 @@ _HOMOCLINIC_CYCLES = 8
 _HOMOCLINIC_AGREE = 0.05
 
 
-def _homoclinic_limit(shooting: _Shooting, cycles: list[_Cycle]) -> float | None:
+def _homoclinic_limit(
+    shooting: Shooting, cycles: list[_Cycle], agree: float = _HOMOCLINIC_AGREE
+) -> float | None:
     """The μ_h a branch tends to if its last cycles follow μ − μ_h = C e^{−λT}, the
     approach to a homoclinic orbit (the period grows like −ln|μ − μ_h|/λ; Gaspard,
     J. Phys. Chem. 94 (1990) 1; Kuznetsov, *Elements of Applied Bifurcation Theory*,
     §6.2): from the slopes dμ/dT of four cycles, λ = −d ln|dμ/dT|/dT and
-    μ_h = μ + (dμ/dT)/λ, twice over, agreeing to 5 %; None otherwise."""
+    μ_h = μ + (dμ/dT)/λ, twice over, agreeing to ``agree`` (the rates relative to λ, the
+    limits relative to the distance left); None otherwise."""
     if len(cycles) < _HOMOCLINIC_CYCLES:
         return None
     w = shooting.width
@@ -323,12 +399,30 @@ def _homoclinic_limit(shooting: _Shooting, cycles: list[_Cycle]) -> float | None
         return None
     rate = -np.diff(np.log(np.abs(slope))) / np.diff(middle)
     limits = mu[2:] + slope[1:] / rate  # one per pair of slopes
-    if np.any(rate <= 0) or np.ptp(rate[-2:]) > _HOMOCLINIC_AGREE * rate[-1]:
+    if np.any(rate <= 0) or np.ptp(rate[-2:]) > agree * rate[-1]:
         return None
     left = abs(mu[-1] - limits[-1])
-    if abs(limits[-1] - limits[-2]) > _HOMOCLINIC_AGREE * left:
+    if abs(limits[-1] - limits[-2]) > agree * left:
         return None
     return float(limits[-1])
+
+
+#: The homoclinic estimate's agreement where it only explains why a branch ended.
+_HOMOCLINIC_HINT = 0.25
+
+
+def _ending(shooting: Shooting, cycles: list[_Cycle]) -> str:
+    """What a branch whose steps failed tends to, where its cycles say: a homoclinic orbit
+    (:func:`_homoclinic_limit`, its estimates to 25 %), or at least a period grown by half.
+    Near a homoclinic orbit single shooting fails: Φ grows with the time spent near the
+    saddle, and with it the errors of the residual and of the trivial multiplier."""
+    w = shooting.width
+    periods = np.array([c.x[w] for c in cycles]) * shooting.period0
+    grown = f"the period grew from {periods.min():.4g} to {periods[-1]:.4g} s"
+    limit = _homoclinic_limit(shooting, cycles, _HOMOCLINIC_HINT)
+    if limit is not None:
+        return f" ({grown}, towards a homoclinic orbit at ≈ {limit:.8g})"
+    return f" ({grown}: towards a homoclinic orbit?)" if periods[-1] > 1.5 * periods.min() else ""
 
 
 def _short_of(limit: float, mu: float, to: float) -> bool:
@@ -345,7 +439,7 @@ def _fixed_mu(width: int) -> np.ndarray:
 
 
 def _advance(
-    shooting: _Shooting,
+    shooting: Shooting,
     history: list[np.ndarray],
     size: float,
     direction: float,

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..case import Case
-from ._orbit import OrbitMeasures, orbit_measures
+from ._orbit_measures import OrbitMeasures, orbit_measures
 from ._setup import named_state, state_scales
 from ._trajectory import IntegratorOptions, Trajectory
 
@@ -166,7 +166,7 @@ def driven_measures(
     case: Case, z: np.ndarray, period: float, options: IntegratorOptions, samples: int = 401
 ) -> tuple[OrbitMeasures, tuple[float, float]]:
     """The measures of the driven orbit through z over one period (as
-    :func:`~._orbit.measure_orbit`'s), and the least and largest speed on it."""
+    :func:`~._orbit_measures.measure_orbit`'s), and the least and largest speed on it."""
     lap = driven_flow(case, options)(z, period, samples)
     size = case.layout.size
     turns = np.round((lap.states[-1, 5:size] - lap.states[0, 5:size]) / (2 * math.pi))

@@ -44,7 +44,6 @@ from .._results import ReadOnlyArrays
 from .._status import IntegratorStatus
 from ..case import PARAMETERS, Case
 from ..compiled import Run, SettleControl, SpeedTable, StepControl, compile_model
-from ._profile import SpeedProfile
 from ._setup import phase_slot, state_scales
 
 __all__ = [
@@ -52,19 +51,19 @@ __all__ = [
     "CHORD_RATE",
     "CHECK_SAMPLES",
     "CLOSURE_TOLERANCE",
+    "COARSEN_SHARE",
     "CheckedSolution",
     "FLOW_METHODS",
     "FLOW_RTOL",
     "RADAU_STEPS",
+    "POLISH_SHARE",
     "REFINEMENTS",
+    "TRIVIAL_TOLERANCE",
     "OrbitFlow",
-    "OrbitMeasures",
     "PeriodicOrbit",
     "checked_solution",
     "chord_newton",
     "floquet_label",
-    "measure_orbit",
-    "orbit_measures",
     "section_returns",
     "shoot_orbit",
 ]
@@ -100,6 +99,21 @@ RADAU_STEPS = 40
 #: steps, up to :data:`REFINEMENTS` times.
 CLOSURE_TOLERANCE = 1e-8
 REFINEMENTS = 4
+#: A closure below this share of :data:`CLOSURE_TOLERANCE` lets a branch's next cycle use
+#: half as many Radau steps (:meth:`OrbitFlow.coarsen`): halving them multiplies the error
+#: by ~2⁶ (the measured order), so the coarser mesh still passes, and a mesh refined after
+#: a failure (its error then above a 64th of the tolerance) is not coarsened again.
+COARSEN_SHARE = 2.0**-8
+#: An autonomous orbit's multiplier nearest 1 (the flow's own direction) must be 1 to
+#: this, or its Radau steps are refined as for the closure (:func:`checked_solution`): the
+#: map's Φ carries its discretisation error, amplified where the orbit passes near a saddle
+#: (on the reference rotor's branch towards its homoclinic end, 40 to 320 steps leave it
+#: at 3e-7 … 5e-6 once the period passes 10 s).
+TRIVIAL_TOLERANCE = 1e-8
+#: Where only the trivial multiplier fails, Newton first goes on to this share of its
+#: tolerance (the multiplier's error grows with the residual, by ~10⁴ on that branch once
+#: the period passes 10 s), and keeps it through the refinements.
+POLISH_SHARE = 1e-2
 #: The DOP853 check's samples over the period: the orbit's measures, and its Radau mesh.
 CHECK_SAMPLES = 401
 
@@ -177,6 +191,14 @@ class OrbitFlow:
         if self.radau_steps >= RADAU_STEPS * 2**REFINEMENTS:
             return False
         self.mesh = np.repeat(self.mesh / 2, 2)
+        return True
+
+    def coarsen(self) -> bool:
+        """Merge the Radau steps in pairs, down to :data:`RADAU_STEPS`; False if they are
+        that few already (a branch's periods shrink, or its orbits smooth out)."""
+        if self.radau_steps <= RADAU_STEPS:
+            return False
+        self.mesh = self.mesh[0::2] + self.mesh[1::2]
         return True
 
     def adapt(self, times: np.ndarray, states: np.ndarray) -> None:
@@ -391,59 +413,84 @@ def shoot_orbit(
     def matrix(x: np.ndarray, data: tuple[Any, ...]) -> np.ndarray:
         return _newton_matrix(flow, data[1], data[0], free, autonomous)
 
-    def solve(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, Any] | None:
+    def solve(x: np.ndarray, share: float) -> tuple[np.ndarray, np.ndarray, Any] | None:
         return chord_newton(
-            x, evaluate, matrix, _least_squares, tolerance, _MAX_NEWTON, newton=True
+            x, evaluate, matrix, _least_squares, share * tolerance, _MAX_NEWTON, newton=True
         )
 
     start = base[free] / scale
     if autonomous:
         start = np.append(start, float(period_guess))
-    checked = checked_solution(flow, solve, start, lambda x: (*unknowns(x), None))
+    orbit_of = lambda x: (*unknowns(x), None)  # noqa: E731
+    checked = checked_solution(flow, solve, start, orbit_of, autonomous)
     if checked is None:
         return None
-    x, value, (_, phi, turns) = checked.found
+    x, value, (_, _, turns) = checked.found
     y, period = unknowns(x)
-    closure = checked.closure
     norm = float(np.abs(value).max())
-    multipliers = np.linalg.eigvals(phi)
-    multipliers = multipliers[np.argsort(-np.abs(multipliers))]
-    label = floquet_label(multipliers, autonomous)
-    return PeriodicOrbit(y, period, turns, multipliers, label, norm, autonomous, closure)
+    label = floquet_label(checked.multipliers, autonomous)
+    return PeriodicOrbit(
+        y, period, turns, checked.multipliers, label, norm, autonomous, checked.closure
+    )
 
 
 class CheckedSolution(NamedTuple):
-    """An orbit that passed the DOP853 check: the Newton result ``found`` (x, residual,
-    data), its ``closure`` and the check's ``times`` and ``states`` over the period."""
+    """An orbit that passed the checks: the Newton result ``found`` (x, residual, data
+    whose second item is Φ), its Floquet ``multipliers`` (largest modulus first), its
+    DOP853 ``closure``, the error of its trivial multiplier (``trivial``; 0 for a forced
+    orbit) and the check's ``times`` and ``states`` over the period."""
 
     found: tuple[np.ndarray, np.ndarray, Any]
+    multipliers: np.ndarray
     closure: float
+    trivial: float
     times: np.ndarray
     states: np.ndarray
+
+    @property
+    def well_inside(self) -> bool:
+        """Whether both checks pass by :data:`COARSEN_SHARE` of their tolerances: a
+        coarser mesh would still pass them."""
+        return (
+            self.closure < COARSEN_SHARE * CLOSURE_TOLERANCE
+            and self.trivial < COARSEN_SHARE * TRIVIAL_TOLERANCE
+        )
 
 
 def checked_solution(
     flow: OrbitFlow,
-    solve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, Any] | None],
+    solve: Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, Any] | None],
     x: np.ndarray,
     orbit_of: Callable[[np.ndarray], tuple[np.ndarray, float, float | None]],
+    autonomous: bool = True,
 ) -> CheckedSolution | None:
-    """Newton from ``x`` (``solve``: :func:`chord_newton` on ``flow``'s map), then the
-    DOP853 check of the orbit ``orbit_of(x)`` = (y₀, T, μ) (:meth:`OrbitFlow.closure`);
-    where it exceeds :data:`CLOSURE_TOLERANCE` the Radau steps are halved and placed along
-    the orbit (:meth:`OrbitFlow.refine`, :meth:`OrbitFlow.adapt`) and Newton goes on from
-    there.  None where Newton fails, a flow fails, or no mesh passes."""
+    """Newton from ``x`` (``solve(x, share)``: :func:`chord_newton` on ``flow``'s map to
+    ``share`` of its tolerance, its data's second item Φ), then two checks of the orbit
+    ``orbit_of(x)`` = (y₀, T, μ): the DOP853 closure within :data:`CLOSURE_TOLERANCE`
+    (:meth:`OrbitFlow.closure`) and, if ``autonomous``, the multiplier nearest 1 within
+    :data:`TRIVIAL_TOLERANCE` of it.  Where only the second fails, Newton first goes on to
+    :data:`POLISH_SHARE` of its tolerance; where they still fail, the Radau steps are
+    halved and placed along the orbit (:meth:`OrbitFlow.refine`, :meth:`OrbitFlow.adapt`)
+    and Newton goes on from there.  None where Newton fails, a flow fails, or no mesh
+    passes."""
+    share = 1.0
     while True:
         try:
-            found = solve(x)
+            found = solve(x, share)
             if found is None:
                 return None
             x = found[0]
             closure, times, states = flow.closure_samples(*orbit_of(x), CHECK_SAMPLES)
+            multipliers = np.linalg.eigvals(found[2][1])
         except (FloatingPointError, np.linalg.LinAlgError):
             return None
-        if closure <= CLOSURE_TOLERANCE:
-            return CheckedSolution(found, closure, times, states)
+        multipliers = multipliers[np.argsort(-np.abs(multipliers))]
+        trivial = float(np.abs(multipliers - 1.0).min()) if autonomous else 0.0
+        if closure <= CLOSURE_TOLERANCE and trivial <= TRIVIAL_TOLERANCE:
+            return CheckedSolution(found, multipliers, closure, trivial, times, states)
+        if closure <= CLOSURE_TOLERANCE and share == 1.0:
+            share = POLISH_SHARE
+            continue
         if not flow.refine():
             return None
         flow.adapt(times, states)
@@ -513,53 +560,3 @@ def _newton_matrix(
     if autonomous:
         jac = np.column_stack([jac, flow.field(end) / scale])
     return jac
-
-
-@dataclass(frozen=True, eq=False)
-class OrbitMeasures:
-    """Over one period: the largest and the time-mean whirl radius (m), the largest tilt
-    (rad), each ball's mean drift rate relative to the rotor (rad/s), and the samples
-    (``times``, ``states``: 401 over the period, for plots)."""
-
-    max_whirl: float
-    mean_whirl: float
-    max_tilt: float
-    ball_drift_rates: np.ndarray
-    times: np.ndarray
-    states: np.ndarray
-
-
-def measure_orbit(
-    case: Case, state: np.ndarray, period: float, turns: np.ndarray, samples: int = 401
-) -> OrbitMeasures:
-    """The measures of the orbit through ``state`` (a cycle of ``case`` at its speed) of
-    ``period`` with ``turns`` whole turns of each ball, from one period of the compiled
-    flow sampled ``samples`` times."""
-    from ._simulate import simulate
-
-    lap = simulate(
-        case,
-        period,
-        initial=np.array(state),
-        profile=SpeedProfile.constant(case.operation.speed),
-        samples=samples,
-        outcome=False,
-    )
-    return orbit_measures(np.asarray(lap.times), np.asarray(lap.states), period, turns)
-
-
-def orbit_measures(
-    times: np.ndarray, states: np.ndarray, period: float, turns: np.ndarray
-) -> OrbitMeasures:
-    """The measures of one period sampled at ``times`` (``states`` (q, q̇) at them), each
-    ball making ``turns`` whole turns."""
-    whirl = np.hypot(states[:, 0], states[:, 1])
-    tilt = np.arccos(np.clip(np.cos(states[:, 3]) * np.cos(states[:, 4]), -1, 1))
-    return OrbitMeasures(
-        float(whirl.max()),
-        float(np.trapezoid(whirl, times) / period),
-        float(tilt.max()),
-        2 * math.pi * np.asarray(turns) / period,
-        times,
-        states,
-    )

@@ -31,7 +31,8 @@ from .._results import ReadOnlyArrays
 from .._status import RESULTS
 from ..case import Case
 from ._cycles import ball_lattice_states
-from ._orbit import PeriodicOrbit, floquet_label, measure_orbit, shoot_orbit
+from ._orbit import PeriodicOrbit, floquet_label, shoot_orbit
+from ._orbit_measures import measure_orbit
 from ._profile import SpeedProfile
 from ._setup import named_state, state_scales
 
