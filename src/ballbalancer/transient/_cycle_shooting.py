@@ -5,12 +5,12 @@ the equations are the scaled shooting residual (φ_T(y₀; μ) − y₀ − 2π 
 phase condition ⟨F(y_k), y₀ − y_k⟩ = 0 anchored on the last cycle y_k, and the
 pseudo-arclength step ⟨t, x − x_k⟩ = Δs along the secant t of the last two cycles (Keller
 1977; the shooting form of Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991)
-493, §4).  The flow
-is :class:`~._orbit.OrbitFlow`'s Radau map; Newton's matrix, formed at every iterate, is
-exact in y₀ (its monodromy matrix Φ), F(y(T)) in T, and ∂y(T)/∂μ from differences of the
-field at each step carried by the steps' exact Jacobians.  Each cycle is checked by the
-DOP853 flow (:meth:`~._orbit.OrbitFlow.closure`, whose 401 samples give its max whirl),
-and the Radau steps halved where it fails.  The multipliers of each cycle are the
+493, §4).  The flow is :class:`~._orbit.OrbitFlow`'s Radau map; Newton's matrix, formed
+at every iterate, is exact in y₀ (its monodromy matrix Φ), F(y(T)) in T, and ∂y(T)/∂μ from
+differences of the field at each step carried by the steps' exact Jacobians.  Each cycle
+is checked by the DOP853 flow (:meth:`~._orbit.OrbitFlow.closure`, whose 401 samples give
+its max whirl) and by its trivial multiplier (:func:`~._orbit.checked_solution`), and the
+Radau steps halved where a check fails.  The multipliers of each cycle are the
 eigenvalues of Φ at the converged cycle, so the branch passes folds of cycles (μ turning)
 and reports them, with the crossings of the unit circle
 (:func:`~._cycle_branch.assemble_branch`).  With ``land`` the last cycle is
@@ -33,11 +33,7 @@ import numpy as np
 from .._status import RESULTS
 from ..case import PARAMETERS, Case
 from ._cycle_branch import CycleBranch, CycleRow, assemble_branch, parameter_scale
-from ._orbit import (
-    OrbitFlow,
-    checked_solution,
-    chord_newton,
-)
+from ._orbit import OrbitFlow, checked_solution, chord_newton
 from ._orbit_measures import orbit_measures
 
 __all__ = ["Shooting", "shooting_branch"]
@@ -54,9 +50,8 @@ _DIFFERENCE = 1e-6  # ∂φ/∂μ: central difference step, relative to μ̂
 @dataclass
 class _Cycle:
     """A converged cycle: its unknowns ``x``, Φ(T) and its eigenvalues (largest modulus
-    first), each ball's turns and the residual,
-    with the blocks of Newton's matrix there (Φ's, F(y(T))'s and ∂φ/∂μ's columns,
-    scaled) for the next cycle's corrector."""
+    first), each ball's turns and the residual, with the blocks of Newton's matrix there
+    (Φ's, F(y(T))'s and ∂φ/∂μ's columns, scaled) for the next cycle's corrector."""
 
     x: np.ndarray
     phi: np.ndarray

@@ -8,8 +8,8 @@ slow to see in the run, is reported as such, never as settled without saying so.
 that is not at rest at its end is ``periodic`` when its returns to a Poincaré section
 (x_c = its mean, crossed upwards, over the run's last half) repeat — on a probe of five
 returns the last agrees with the three before to 1e-3 of the state's scales, balls modulo
-whole turns; or, for an orbit that crosses the section several times a period, on a probe
-of 26 returns the last m repeat the m before for some m ≤ 8 (:func:`~._stroboscopic.subharmonic_order`'s
+whole turns; or, for an orbit that crosses the section m = 2 or 3 times a period, on a
+probe of ten the last m repeat the m before (:func:`~._stroboscopic.subharmonic_order`'s
 test) — else ``not_settled``.
 :func:`refine_outcome` refines a periodic outcome by shooting, with Floquet multipliers
 (:mod:`._orbit`; for a motor-driven run by Newton on differences of the driven flow,
@@ -157,8 +157,10 @@ def _held(case: Case, q: np.ndarray, outcome: Outcome) -> Outcome:
 
 def _periodic(run: Trajectory) -> Outcome | None:
     """A periodic outcome if the run's returns to the section repeat (module docstring).
-    The run's samples give the period roughly; a probe run of five periods from its final
-    state, 400 samples per period, gives the returns that are compared."""
+    The run's samples give the return interval roughly; a probe run of five intervals
+    from its final state, 400 samples an interval, gives the returns whose last four are
+    compared one by one; where they differ, one of :data:`PROBE_RETURNS` intervals gives
+    returns compared every m-th (m ≤ a third of them)."""
     case = run.case
     if not _autonomous(run) or len(run.times) < 20:
         return None
@@ -175,8 +177,7 @@ def _periodic(run: Trajectory) -> Outcome | None:
     scale = _z_scales(run, speed)
     period, every = _return_period(returns[-4:], scale, size), 1
     if period is None:  # an orbit crossing the section several times a period
-        laps = 3 * MAX_ORDER + 2
-        probe, returns = _probe_returns(run, laps * estimate, 400 * laps)
+        probe, returns = _probe_returns(run, PROBE_RETURNS * estimate, 400 * PROBE_RETURNS)
         every = subharmonic_order(np.array([y for _, y in returns]), scale, size) or 1
         if not probe.status.success or every == 1:
             return None
@@ -191,6 +192,11 @@ def _periodic(run: Trajectory) -> Outcome | None:
         low, high = float(probe.omega.min()), float(probe.omega.max())
         message += f"; the motor's speed swings between {low:.6g} and {high:.6g} rad/s"
     return Outcome("periodic", message, state=returns[-1][1], period=period)
+
+
+#: The returns of a periodic verdict's second probe, for an orbit of m returns a period
+#: (a period-2 orbit, or halves that mirror each other): three times m, for m ≤ 3.
+PROBE_RETURNS = 10
 
 
 def _return_period(
