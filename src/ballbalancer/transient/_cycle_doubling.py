@@ -3,11 +3,12 @@ r"""The period-2 orbits born where a cycle's Floquet multiplier passes −1:
 
 At a period doubling μ_PD of a branch of cycles of period T, the doubled problem (period
 2T) has a branch point: the primary cycle, run twice, and a branch of period-2 orbits
-leaving it along v, the eigenvector of the multiplier −1 (Kuznetsov, *Elements of Applied
-Bifurcation Theory*, 3rd ed. 2004, §4.5 and §5.4; the branch switch of AUTO, Doedel,
-Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 745, §4).  The switch, from the
-primary cycle y* shot where its multiplier, interpolated between the branch's two cycles
-about the crossing, is −1 (its Radau Φ gives v):
+leaving it along v, the eigenvector of the multiplier −1 (the flip bifurcation:
+Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed. 2004, ch. 4 and 5; the branch
+switch of AUTO: Doedel, Keller & Kernévez, Int. J. Bifurcation Chaos 1 (1991) 745).  The
+switch, from the primary cycle y* shot where its real multiplier is −1 (bisected in μ
+between the branch's two cycles about the crossing, then interpolated; its Radau Φ gives
+v):
 
 * the 2T shooting corrector of :mod:`._cycle_shooting` with, as its last row, the
   hyperplane ⟨v̂, x − x*⟩ = ε (scaled; the primary branch, orthogonal to v, never meets it)
@@ -85,8 +86,6 @@ def doubled_branch(
     the corrector finds no period-2 orbit off the primary.  Raises ValueError where the
     branch has no period doubling, is of a time-periodic case, or neither ``to`` nor
     ``within`` is given."""
-    if to is None and within is None:
-        raise ValueError("doubled_branch needs to= or within=")
     if branch.case.layout.periodic:
         raise ValueError("a period doubling is switched on a branch of autonomous cycles")
     if to is None and within is None:

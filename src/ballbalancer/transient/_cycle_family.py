@@ -40,7 +40,8 @@ class CycleFamilies:
     ``continuation``, one ``hopf_branches`` entry per Hopf point, one
     ``cycle_branches`` entry per cycle the runs at the case's value ended on (``found``:
     those cycles), and the ``doublings`` of all these branches with their period-2
-    orbits; ``status`` (``successful`` where every branch is)."""
+    orbits; ``status``: ``partial`` where a branch found no cycle at all or the runs
+    failed (a branch that ends early, ``partial`` itself, still counts as found)."""
 
     parameter: str
     low: float
