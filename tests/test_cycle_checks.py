@@ -240,3 +240,26 @@ def test_cli_cycles_continues_the_runs_cycle_and_switches_its_doubling() -> None
     assert len(doubled["folds"]) == 1
     refused = runner.invoke(app, [*args, "--ways", "hopf,nearby"])
     assert refused.exit_code == 2 and "--ways" in refused.stderr
+
+
+def test_doubled_branch_and_cycle_families_refuse_what_they_cannot_do(hopf_cycle) -> None:
+    """A branch with no period doubling, or no ``to``/``within``, is refused by
+    ``doubled_branch``; ``cycles --param --ways transients`` over a range that leaves out
+    the case's own value is refused with exit status 2 before any work."""
+    from typer.testing import CliRunner
+
+    from ballbalancer.cli import app
+
+    at, state, period, before = hopf_cycle
+    branch = shooting_branch(at, "operation.speed", state, period, to=80.0, points=3,
+                             step=1e-2, before=before)  # fmt: skip
+    assert branch.crossings == ()
+    with pytest.raises(ValueError, match="no period-doubling crossing"):
+        doubled_branch(branch, 99.0, to=80.0)
+    with pytest.raises(ValueError, match="to= or within="):
+        doubled_branch(branch, 99.0)
+    args = ["cycles", "examples/reference.toml", "--param", "balancer.ball_damping",
+            "--from", "0.02", "--to", "0.03", "--ways", "transients"]  # fmt: skip
+    refused = CliRunner().invoke(app, args)
+    assert refused.exit_code == 2
+    assert "balancer.ball_damping = 0.01 is outside 0.02 … 0.03" in refused.stderr

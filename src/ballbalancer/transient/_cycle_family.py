@@ -146,6 +146,8 @@ def cycle_families(
     (:func:`cycle_family`), and the period-2 orbits of each period doubling on all of
     them (:func:`~._cycle_doubling.doubled_branch`, continued within the range), each
     branch up to ``points`` cycles (module docstring)."""
+    if starts > 0:
+        _check_own_value(case, parameter, low, high)
     found = continuation(case, parameter, low, high)
     hopfs = [b for b in found.bifurcations if b.type == "hopf"] if hopf else []
     branches = [hopf_family(case, parameter, h, low=low, high=high, points=points) for h in hopfs]
@@ -166,6 +168,17 @@ def cycle_families(
     )
 
 
+def _check_own_value(case: Case, parameter: str, low: float, high: float) -> None:
+    """Raises ValueError where the case's value of ``parameter``, from which its cycles
+    are continued, is outside low … high."""
+    mu = float(case.parameter_vector()[case.resolve(parameter, need="continuable").index])
+    if not min(low, high) <= mu <= max(low, high):
+        raise ValueError(
+            f"the case's {parameter} = {mu:.8g} is outside {low:.8g} … {high:.8g}: the "
+            "cycles its runs end on are continued from there"
+        )
+
+
 def _own_cycles(
     case: Case,
     parameter: str,
@@ -175,17 +188,10 @@ def _own_cycles(
     limit: float,
 ) -> tuple[CycleSet | None, tuple[CycleBranch, ...]]:
     """The cycles the runs from ``starts`` lattice starts end on (each up to ``limit``
-    s), and their branches across ``within`` = (low, high) (none for ``starts`` = 0);
-    raises ValueError where the case's value of ``parameter`` is outside the range."""
+    s), and their branches across ``within`` = (low, high) (none for ``starts`` = 0)."""
     low, high = within
     if starts <= 0:
         return None, ()
-    mu = float(case.parameter_vector()[case.resolve(parameter, need="continuable").index])
-    if not min(low, high) <= mu <= max(low, high):
-        raise ValueError(
-            f"the case's {parameter} = {mu:.8g} is outside {low:.8g} … {high:.8g}: its "
-            "cycles are continued from there"
-        )
     found = cycles_at(case, starts=starts, limit=limit, window=0.0, nearby=())
     branches = []
     for orbit in found.cycles:
