@@ -101,7 +101,8 @@ def test_shooting_from_a_perturbed_start_lands_on_the_collocated_cycle(branch) -
 
 def test_cli_cycles_follows_the_hopf_branches() -> None:
     """``cycles --param --from --to --json``: one branch per Hopf point, its cycles below
-    μ_H; --param without a range is refused with exit status 2."""
+    μ_H, each with a multiplier 1 to 1e-8; --param without a range is refused with exit
+    status 2."""
     import json
 
     from typer.testing import CliRunner
@@ -117,6 +118,9 @@ def test_cli_cycles_follows_the_hopf_branches() -> None:
     assert branch["hopf"]["criticality"] == "supercritical" and len(branch["cycles"]) == 3
     assert all(c["param"] < branch["hopf"]["param"] for c in branch["cycles"])
     assert {"period", "floquet_multipliers", "stability", "max_whirl"} <= set(branch["cycles"][0])
+    for cycle in branch["cycles"]:  # collocated from ε = 4e-3: the trivial one is 1 to 1e-8
+        multipliers = np.array([complex(*m) for m in cycle["floquet_multipliers"]])
+        assert np.abs(multipliers - 1.0).min() < 1e-8
     refused = runner.invoke(app, [*args, "--from", "90"])
     assert refused.exit_code == 2 and "go together" in refused.output
 

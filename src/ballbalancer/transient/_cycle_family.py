@@ -27,11 +27,23 @@ from ._cycle_search import cycles_at
 from ._cycle_shooting import shooting_branch
 from ._cycles import CycleSet
 
-__all__ = ["COLLOCATED", "CycleFamilies", "cycle_families", "cycle_family", "hopf_family"]
+__all__ = [
+    "COLLOCATED",
+    "FIRST_AMPLITUDE",
+    "CycleFamilies",
+    "cycle_families",
+    "cycle_family",
+    "hopf_family",
+]
 
 #: The cycles of a Hopf branch collocated before shooting takes over: amplitudes
-#: 1e-3 × 2^k (k < 4), where the √μ law holds.
+#: :data:`FIRST_AMPLITUDE` × 2^k (k < 4), where the √μ law holds.
 COLLOCATED = 4
+#: The first collocated amplitude (scaled).  Closer to the Hopf point the multiplier born
+#: there, 1 − O(ε²), sits beside the trivial one and makes it ill-conditioned: on the
+#: reference rotor's Hopf branch the trivial multiplier is 1 to 2.6e-8 at ε = 1e-3, to
+#: 1.2e-8 at 2e-3 and to 3.7e-9 at 4e-3 (where its neighbour is 1 − 3.5e-6).
+FIRST_AMPLITUDE = 4e-3
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +81,7 @@ def hopf_family(
     along the branch's own direction (:func:`~._cycle_shooting.shooting_branch`) until μ
     leaves low … high; one branch, its message both parts'."""
     start = hopf_cycle_branch(
-        case, parameter, hopf, points=min(points, COLLOCATED), first=1e-3, growth=2.0
+        case, parameter, hopf, points=min(points, COLLOCATED), first=FIRST_AMPLITUDE, growth=2.0
     )
     if len(start) < 2 or len(start) >= points:
         return start
