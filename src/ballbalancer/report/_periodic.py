@@ -20,14 +20,15 @@ from ..transient import (
     Trajectory,
     basin_estimate,
     basin_refusal,
-    hopf_cycle_branch,
+    hopf_family,
     measure_orbit,
     refine_outcome,
 )
 
 __all__ = ["basins_section", "cycles_section", "outcome_section"]
 
-#: Cycles per Hopf branch in the report (from ε = 1e-3, doubling).
+#: Cycles per Hopf branch in the report (:func:`~ballbalancer.transient.hopf_family`: four
+#: collocated from ε = 4e-3, doubling, then shooting).
 _CYCLES = 8
 #: P(balanced): speeds from 0.5 to 3 ω_c, runs per speed.
 _SPEEDS = 12
@@ -42,9 +43,9 @@ def cycles_section(
     hopfs = [b for b in branches.bifurcations if b.type == "hopf"]
     if not hopfs:
         return "<p>No Hopf point in the range: no cycle branch is born there.</p>"
+    low, high = sorted((branches.start, branches.stop))
     cycles: list[CycleBranch] = [
-        hopf_cycle_branch(case, branches.parameter, h, points=_CYCLES, first=1e-3, growth=2.0)
-        for h in hopfs
+        hopf_family(case, branches.parameter, h, low=low, high=high, points=_CYCLES) for h in hopfs
     ]
     items = "".join(
         f"<li>From the {h.criticality} Hopf point at ω = {format_speed(h.parameter, units, 8)} "

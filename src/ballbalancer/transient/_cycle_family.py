@@ -101,7 +101,7 @@ def hopf_family(
         within=(low, high),
     )
     rows = start.rows() + shot.rows()[1:]
-    message = f"{start.message}; then {shot.message}"
+    message = f"{start.message}; then {len(shot) - 1} more by shooting ({shot.message})"
     return assemble_branch(case, parameter, hopf, rows, shot.status, message)
 
 
