@@ -162,6 +162,7 @@ def test_the_first_doubling_is_subcritical_and_its_orbits_fold_back(damping_fami
     to 1e-5 and the doubling's period to 1e-8 (the ε² law from ε = 1e-2 and 2e-2)."""
     pd = doubling
     assert pd is not None and pd.criticality == "subcritical" and pd.curvature > 0
+    assert not pd.primary[0].flags.writeable  # a result's arrays are read-only
     assert pd.value == pytest.approx(1.08191e-4, rel=1e-4)
     case = damping_family.case.with_overrides({"balancer.ball_damping": pd.value})
     primary = shoot_orbit(case, pd.primary[0], pd.primary[1])

@@ -351,6 +351,13 @@ class Case:
         kernels' input)."""
         return np.array(list(self.parameter_values().values()), dtype=np.float64)
 
+    def continued_value(self, key: str) -> float:
+        """The value of the continuable parameter ``key`` in this case (its entry of
+        :meth:`parameter_vector`); raises ValueError as :meth:`resolve` does."""
+        index = self.resolve(key, need="continuable").index
+        assert index is not None  # continuable: the case's model has its symbol
+        return float(self.parameter_vector()[index])
+
     def resolve(self, key: str, *, need: str | None = None) -> ResolvedParameter:
         """The entry, symbol and vector index of ``key`` in this case.
 

@@ -132,7 +132,7 @@ def continue_cycle(
         )
     if method != "collocation":
         raise ValueError(f"method = {method!r}: must be 'shooting' or 'collocation'")
-    mu0 = float(case.parameter_vector()[case.resolve(parameter, need="continuable").index])
+    mu0 = case.continued_value(parameter)
     mesh, guess, turns = _first_guess(case, CycleProblem(case, parameter, mu0), state, period)
     problem = CycleProblem(case, parameter, mu0, turns, _TOLERANCE)
     arclength = _Arclength(problem, period, mu0)

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .._results import ReadOnlyArrays
+from .._results import ReadOnlyArrays, readonly
 from ._cycle_branch import CycleBranch
 from ._cycle_shooting import Shooting, shooting_branch
 
@@ -100,6 +100,7 @@ def doubled_branch(
     if primary is None:
         return None
     key, (state, period, mu), phi = branch.parameter, primary[0], primary[1]
+    state = readonly(state)  # the result's primary state, as its arrays are
     case = branch.case.with_overrides({key: mu})
     shooting = Shooting(case, key, 2 * period)
     centre = shooting.pack(state, 2 * period, mu)
@@ -129,7 +130,9 @@ def doubled_branch(
         before=(y1, t1, mu1),
         within=within,
     )
-    return PeriodDoubling(value, (4 * t1 - t2) / 6, criticality, curvature, primary[0], doubled)
+    return PeriodDoubling(
+        value, (4 * t1 - t2) / 6, criticality, curvature, (state, period, mu), doubled
+    )
 
 
 #: The bisection of a doubling's primary: the most halvings, and how near −1 its real

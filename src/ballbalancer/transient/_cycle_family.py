@@ -133,7 +133,8 @@ def cycle_family(
         )
         for to in (low, high)
     ]
-    rows = ends[0].rows()[::-1] + ends[1].rows()[1:]
+    down, up = ends[0].rows()[::-1], ends[1].rows()
+    rows = down + up[1:] if down else up  # each starts with the given cycle
     status = RESULTS.successful if all(e.status.success for e in ends) else RESULTS.partial
     message = f"towards {low:.8g}: {ends[0].message}; towards {high:.8g}: {ends[1].message}"
     return assemble_branch(case, parameter, None, rows, status, message)
@@ -183,7 +184,7 @@ def cycle_families(
 def _check_own_value(case: Case, parameter: str, low: float, high: float) -> None:
     """Raises ValueError where the case's value of ``parameter``, from which its cycles
     are continued, is outside low … high."""
-    mu = float(case.parameter_vector()[case.resolve(parameter, need="continuable").index])
+    mu = case.continued_value(parameter)
     if not min(low, high) <= mu <= max(low, high):
         raise ValueError(
             f"the case's {parameter} = {mu:.8g} is outside {low:.8g} … {high:.8g}: the "
